@@ -1,0 +1,96 @@
+"""The whole arm: ordered links and joints, payload, gravity (MODEL.md §1)."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+from flexarm.description._validate import finite, mode_count, stiffness
+from flexarm.description.joint import Joint
+from flexarm.description.link import FlexibleLink
+from flexarm.description.payload import TipPayload
+from flexarm.exceptions import ParameterError
+
+__all__ = ["ArmDescription"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class ArmDescription:
+    """A planar serial chain of flexible links, base to tip.
+
+    Attributes
+    ----------
+    links : tuple of FlexibleLink
+        Links 1..n, base to tip.
+    joints : tuple of Joint
+        Joint i drives link i; its hub sits at joint i. Same length as ``links``.
+    payload : TipPayload
+        Payload at the tip of link n.
+    gravity : float
+        Gravitational acceleration along -Y0 [m/s^2]; 0 = horizontal plane.
+    name : str
+        A label for reports.
+    """
+
+    links: tuple[FlexibleLink, ...]
+    joints: tuple[Joint, ...]
+    payload: TipPayload = field(default_factory=TipPayload)
+    gravity: float = 0.0
+    name: str = "arm"
+
+    def __post_init__(self) -> None:
+        links = tuple(self.links)
+        joints = tuple(self.joints)
+        if not links:
+            raise ParameterError("`links` must hold at least one link")
+        if len(links) != len(joints):
+            raise ParameterError(
+                f"`joints` must have one entry per link: got {len(links)} links "
+                f"and {len(joints)} joints"
+            )
+        for i, link in enumerate(links):
+            if not isinstance(link, FlexibleLink):
+                raise ParameterError(f"`links[{i}]` must be a FlexibleLink")
+        for i, joint in enumerate(joints):
+            if not isinstance(joint, Joint):
+                raise ParameterError(f"`joints[{i}]` must be a Joint")
+        if not isinstance(self.payload, TipPayload):
+            raise ParameterError("`payload` must be a TipPayload")
+        object.__setattr__(self, "links", links)
+        object.__setattr__(self, "joints", joints)
+        object.__setattr__(self, "gravity", finite("gravity", self.gravity))
+        object.__setattr__(self, "name", str(self.name))
+
+    @property
+    def n_links(self) -> int:
+        """Number of links n."""
+        return len(self.links)
+
+    @property
+    def modes_per_link(self) -> tuple[int, ...]:
+        """Assumed modes kept for each link."""
+        return tuple(link.modes for link in self.links)
+
+    def with_link(self, index: int, **changes: object) -> ArmDescription:
+        """A copy with link ``index`` (0-based) changed."""
+        links = list(self.links)
+        links[index] = dataclasses.replace(links[index], **changes)  # type: ignore[arg-type]
+        return dataclasses.replace(self, links=tuple(links))
+
+    def with_joint(self, index: int, **changes: object) -> ArmDescription:
+        """A copy with joint ``index`` (0-based) changed."""
+        joints = list(self.joints)
+        joints[index] = dataclasses.replace(joints[index], **changes)  # type: ignore[arg-type]
+        return dataclasses.replace(self, joints=tuple(joints))
+
+    def with_stiffness(self, sigma: float | str) -> ArmDescription:
+        """A copy with every joint's coupling stiffness set to ``sigma`` [N m/rad]."""
+        value = stiffness("stiffness", sigma)
+        joints = tuple(dataclasses.replace(j, stiffness=value) for j in self.joints)
+        return dataclasses.replace(self, joints=joints)
+
+    def with_modes(self, modes: int) -> ArmDescription:
+        """A copy with every link keeping ``modes`` assumed modes."""
+        k = mode_count("modes", modes)
+        links = tuple(dataclasses.replace(link, modes=k) for link in self.links)
+        return dataclasses.replace(self, links=links)

@@ -1,0 +1,48 @@
+"""A joint: actuator shaft, elastic coupling and hub (MODEL.md §1)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from flexarm.description._validate import non_negative, stiffness
+
+__all__ = ["Joint"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class Joint:
+    """Joint i: drives link i through a torsional coupling spring.
+
+    Attributes
+    ----------
+    stiffness : float
+        Coupling stiffness ``sigma`` [N m/rad] in [0, inf]; ``inf`` is the clamped
+        coupling, ``0`` the frictionless hinge.
+    hub_mass : float
+        Hub mass ``m_h`` [kg], located at the joint (no effect for joint 1).
+    hub_inertia : float
+        Hub inertia ``J_h`` [kg m^2]; turns with the link-side bracket angle (18).
+    rotor_inertia : float
+        Rotor inertia ``J_r`` [kg m^2]; turns with the shaft.
+    """
+
+    stiffness: float = math.inf
+    hub_mass: float = 0.0
+    hub_inertia: float = 0.0
+    rotor_inertia: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "stiffness", stiffness("stiffness", self.stiffness))
+        for name in ("hub_mass", "hub_inertia", "rotor_inertia"):
+            object.__setattr__(self, name, non_negative(name, getattr(self, name)))
+
+    @property
+    def clamped(self) -> bool:
+        """True for the exact clamped coupling (sigma = inf)."""
+        return math.isinf(self.stiffness)
+
+    @property
+    def hinged(self) -> bool:
+        """True for the exact frictionless hinge (sigma = 0)."""
+        return self.stiffness == 0.0

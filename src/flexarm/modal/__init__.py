@@ -1,0 +1,1 @@
+"""Per-link modal analysis: frequency equation, roots, normalised shapes (MODEL.md §2)."""
