@@ -64,3 +64,24 @@ def mode_count(name: str, value: object) -> int:
     if not 1 <= out <= 30:
         raise ParameterError(f"`{name}` must be an integer in [1, 30]; got {out}")
     return out
+
+
+def tip_load(name: str, tip: object) -> object:
+    """Check a modal tip load: ``M_L >= 0``, ``J_L >= 0``, ``MD`` finite and
+    ``M_L J_L >= MD^2`` (a rigid body's mass, second and first moments obey the
+    Cauchy–Schwarz inequality; MODEL.md §2). Returns ``tip`` unchanged.
+    """
+    from flexarm.modal.link_modes import TipLoad
+
+    if not isinstance(tip, TipLoad):
+        raise ParameterError(f"`{name}` must be a TipLoad; got {type(tip).__name__}")
+    m = non_negative(f"{name}.mass", tip.mass)
+    j = non_negative(f"{name}.inertia", tip.inertia)
+    c = finite(f"{name}.coupling", tip.coupling)
+    # relative slack for round-off in a computed rigid body (equality = point mass)
+    if m * j < c * c * (1.0 - 1e-12):
+        raise ParameterError(
+            f"`{name}` must satisfy mass * inertia >= coupling^2 "
+            f"(M_L J_L >= MD^2); got {m:g} * {j:g} < {c:g}^2"
+        )
+    return tip

@@ -5,11 +5,12 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
-from flexarm.description._validate import finite, mode_count, stiffness
+from flexarm.description._validate import finite, mode_count, stiffness, tip_load
 from flexarm.description.joint import Joint
 from flexarm.description.link import FlexibleLink
 from flexarm.description.payload import TipPayload
 from flexarm.exceptions import ParameterError
+from flexarm.modal.link_modes import TipLoad
 
 __all__ = ["ArmDescription"]
 
@@ -30,6 +31,12 @@ class ArmDescription:
         Gravitational acceleration along -Y0 [m/s^2]; 0 = horizontal plane.
     name : str
         A label for reports.
+    tip_load_overrides : tuple of (TipLoad or None), optional
+        One entry per link: a tip load ``(M_L, J_L, MD)`` that replaces, in that
+        link's modal problem only, the one computed from the distal bodies
+        (MODEL.md §2). ``None`` (the default, or an entry) = computed. Used to
+        reproduce a published analysis whose tip loads are stated directly; the
+        dynamics always use the actual distal bodies.
     """
 
     links: tuple[FlexibleLink, ...]
@@ -37,6 +44,7 @@ class ArmDescription:
     payload: TipPayload = field(default_factory=TipPayload)
     gravity: float = 0.0
     name: str = "arm"
+    tip_load_overrides: tuple[TipLoad | None, ...] | None = None
 
     def __post_init__(self) -> None:
         links = tuple(self.links)
@@ -60,6 +68,19 @@ class ArmDescription:
         object.__setattr__(self, "joints", joints)
         object.__setattr__(self, "gravity", finite("gravity", self.gravity))
         object.__setattr__(self, "name", str(self.name))
+        if self.tip_load_overrides is not None:
+            overrides = tuple(self.tip_load_overrides)
+            if len(overrides) != len(links):
+                raise ParameterError(
+                    "`tip_load_overrides` must have one entry (TipLoad or None) per "
+                    f"link: got {len(overrides)} for {len(links)} links"
+                )
+            for i, tip in enumerate(overrides):
+                if tip is not None:
+                    tip_load(f"tip_load_overrides[{i}]", tip)
+            if all(tip is None for tip in overrides):
+                overrides = None  # type: ignore[assignment]
+            object.__setattr__(self, "tip_load_overrides", overrides)
 
     @property
     def n_links(self) -> int:
