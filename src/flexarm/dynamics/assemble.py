@@ -1,0 +1,224 @@
+"""Assemble the dynamic model of an arm from its description and modes (MODEL.md §4)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from flexarm._typing import ArrayLike, FloatArray
+from flexarm.description.arm import ArmDescription
+from flexarm.dynamics._kernels import KernelParams
+from flexarm.dynamics.model import ArmModel
+from flexarm.exceptions import ModelError, ParameterError
+from flexarm.modal.link_modes import LinkModes
+
+__all__ = ["DampingSpec", "assemble_model", "damping_diagonal", "parse_damping"]
+
+DampingSpec = str | tuple[str, float]
+
+
+def parse_damping(damping: object) -> tuple[str, float]:
+    """Normalise a damping specification to ``(kind, zeta)``.
+
+    Parameters
+    ----------
+    damping : str or tuple
+        ``"paper"`` (``D_jj = 0.1 sqrt(K_jj)``), ``"none"``, ``("modal", zeta)`` or
+        ``"modal:ZETA"`` (``D_jj = 2 zeta P w_j``), with ``zeta`` in [0, inf).
+
+    Returns
+    -------
+    kind : str
+        ``"paper"``, ``"none"`` or ``"modal"``.
+    zeta : float
+        Damping ratio [-] (0 unless ``kind == "modal"``).
+    """
+    msg = (
+        "`damping` must be 'paper', 'none', ('modal', zeta) or 'modal:ZETA' "
+        f"with zeta >= 0; got {damping!r}"
+    )
+    if isinstance(damping, str):
+        text = damping.strip().lower()
+        if text in ("paper", "none"):
+            return text, 0.0
+        if text.startswith("modal:"):
+            try:
+                zeta = float(text.split(":", 1)[1])
+            except ValueError as err:
+                raise ParameterError(msg) from err
+        else:
+            raise ParameterError(msg)
+    elif (
+        isinstance(damping, tuple)
+        and len(damping) == 2
+        and isinstance(damping[0], str)
+        and damping[0].strip().lower() == "modal"
+    ):
+        try:
+            zeta = float(damping[1])
+        except (TypeError, ValueError) as err:
+            raise ParameterError(msg) from err
+    else:
+        raise ParameterError(msg)
+    if not (0.0 <= zeta < math.inf):
+        raise ParameterError(msg)
+    return "modal", zeta
+
+
+def damping_diagonal(modes: Sequence[LinkModes], damping: object) -> FloatArray:
+    """Diagonal of ``D`` on the modal coordinates [N s/m], shape (sum m_i,)."""
+    kind, zeta = parse_damping(damping)
+    parts = []
+    for lm in modes:
+        k = np.diag(lm.modal_stiffness)
+        if kind == "paper":
+            parts.append(0.1 * np.sqrt(k))
+        elif kind == "modal":
+            parts.append(2.0 * zeta * lm.scale * lm.omega)
+        else:
+            parts.append(np.zeros(lm.n_modes))
+    return np.concatenate(parts) if parts else np.zeros(0)
+
+
+def _check_modes(
+    arm: ArmDescription, modes: Sequence[LinkModes]
+) -> tuple[LinkModes, ...]:
+    out = tuple(modes)
+    if len(out) != arm.n_links:
+        raise ModelError(
+            f"`modes` must hold one LinkModes per link: {arm.n_links} links, "
+            f"got {len(out)}"
+        )
+    for i, (lm, link, joint) in enumerate(zip(out, arm.links, arm.joints, strict=True)):
+        if not isinstance(lm, LinkModes):
+            raise ModelError(f"`modes[{i}]` must be a LinkModes")
+        for name, a, b in (
+            ("length", lm.length, link.length),
+            ("linear_density", lm.linear_density, link.linear_density),
+            ("flexural_rigidity", lm.flexural_rigidity, link.flexural_rigidity),
+        ):
+            if not math.isclose(a, b, rel_tol=1e-12):
+                raise ModelError(f"`modes[{i}].{name}` = {a:g} but link {i} has {b:g}")
+        both_inf = math.isinf(lm.stiffness) and math.isinf(joint.stiffness)
+        same = both_inf or math.isclose(lm.stiffness, joint.stiffness, rel_tol=1e-12)
+        if not same:
+            raise ModelError(
+                f"`modes[{i}].stiffness` = {lm.stiffness:g} but joint {i} has "
+                f"{joint.stiffness:g}"
+            )
+    return out
+
+
+def _pack(
+    arm: ArmDescription,
+    modes: tuple[LinkModes, ...],
+    k_diag: FloatArray,
+    d_diag: FloatArray,
+) -> KernelParams:
+    n = arm.n_links
+    counts = np.array([lm.n_modes for lm in modes], dtype=np.int64)
+    mmax = max(1, int(counts.max()))
+    offsets = (n + np.concatenate([[0], np.cumsum(counts)[:-1]])).astype(np.int64)
+
+    def padded(attr: str) -> FloatArray:
+        out = np.zeros((n, mmax))
+        for i, lm in enumerate(modes):
+            out[i, : lm.n_modes] = getattr(lm, attr)
+        return out
+
+    ipp = np.zeros((n, mmax, mmax))
+    for i, lm in enumerate(modes):
+        ipp[i, : lm.n_modes, : lm.n_modes] = lm.int_rho_phi_phi
+    n_q = n + int(counts.sum())
+    return KernelParams(
+        lengths=np.array([lm.length for lm in modes]),
+        linear_density=np.array([lm.linear_density for lm in modes]),
+        hub_mass=np.array([j.hub_mass for j in arm.joints]),
+        hub_inertia=np.array([j.hub_inertia for j in arm.joints]),
+        rotor_inertia=np.array([j.rotor_inertia for j in arm.joints]),
+        payload_mass=float(arm.payload.mass),
+        payload_inertia=float(arm.payload.inertia),
+        gravity=float(arm.gravity),
+        n_modes=counts,
+        offsets=offsets,
+        tip_value=padded("tip_value"),
+        tip_slope=padded("tip_slope"),
+        base_slope=padded("base_slope"),
+        int_rho_phi=padded("int_rho_phi"),
+        int_rho_x_phi=padded("int_rho_x_phi"),
+        int_rho_phi_phi=ipp,
+        stiffness_diag=np.concatenate([np.zeros(n), k_diag])[:n_q].copy(),
+        damping_diag=np.concatenate([np.zeros(n), d_diag])[:n_q].copy(),
+    )
+
+
+def assemble_model(
+    arm: ArmDescription,
+    modes: Sequence[LinkModes] | None = None,
+    *,
+    damping: DampingSpec = "paper",
+    theta_ref: ArrayLike | None = None,
+    coupling: bool = True,
+) -> ArmModel:
+    """Assemble ``M(q), h(q, qd), g(q), K, D, Q`` of an n-link arm (MODEL.md §3–4).
+
+    Parameters
+    ----------
+    arm : ArmDescription
+        The arm.
+    modes : sequence of LinkModes, optional
+        Assumed modes per link (any basis with the modal integrals works; ``K`` is
+        ``LinkModes.modal_stiffness``). Default: ``modal_analysis(arm, theta_ref=...,
+        coupling=...)``.
+    damping : str or tuple, default "paper"
+        ``"paper"`` (``D_jj = 0.1 sqrt(K_jj)``), ``"none"``, ``("modal", zeta)`` or
+        ``"modal:ZETA"`` (``D_jj = 2 zeta P w_j``); zero on the joint rows.
+    theta_ref : array_like, shape (n,), optional
+        Reference configuration of the tip loads, passed to the modal analysis.
+    coupling : bool, default True
+        Keep the ``MD`` coupling term in the tip loads (modal analysis).
+
+    Returns
+    -------
+    ArmModel
+
+    Raises
+    ------
+    ParameterError
+        Bad ``damping``, or ``theta_ref``/``coupling`` given together with ``modes``.
+    ModelError
+        ``modes`` that do not belong to the arm's links.
+    """
+    if not isinstance(arm, ArmDescription):
+        raise ParameterError("`arm` must be an ArmDescription")
+    kind, zeta = parse_damping(damping)
+    if modes is None:
+        from flexarm.modal.analysis import modal_analysis
+
+        modes = modal_analysis(arm, theta_ref=theta_ref, coupling=coupling)
+    elif theta_ref is not None or coupling is not True:
+        raise ParameterError(
+            "`theta_ref` and `coupling` apply only when `modes` is None "
+            "(modal analysis)"
+        )
+    link_modes = _check_modes(arm, modes)
+    k_diag = (
+        np.concatenate([np.diag(lm.modal_stiffness) for lm in link_modes])
+        if link_modes
+        else np.zeros(0)
+    )
+    d_diag = damping_diagonal(link_modes, damping)
+    n = arm.n_links
+    K = np.diag(np.concatenate([np.zeros(n), k_diag]))
+    D = np.diag(np.concatenate([np.zeros(n), d_diag]))
+    label = kind if kind != "modal" else f"modal:{zeta:g}"
+    return ArmModel(
+        arm=arm,
+        modes=link_modes,
+        stiffness_matrix=K,
+        damping_matrix=D,
+        damping=label,
+        kernel_params=_pack(arm, link_modes, k_diag, d_diag),
+    )

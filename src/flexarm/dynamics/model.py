@@ -1,0 +1,275 @@
+"""The assembled model ``M qdd + h + D qd + K q + g = Q u`` (MODEL.md §3–4)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from flexarm._typing import ArrayLike, FloatArray
+from flexarm.description.arm import ArmDescription
+from flexarm.dynamics import _kernels, energy, kinematics
+from flexarm.exceptions import ParameterError
+from flexarm.modal.link_modes import LinkModes
+
+__all__ = ["ArmModel"]
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class ArmModel:
+    """The assembled dynamic model of an n-link flexible arm.
+
+    Build it with :func:`flexarm.dynamics.assemble.assemble_model`. Coordinates are
+    ``q = [theta_1..theta_n, delta_11..delta_1m1, ..., delta_n1..delta_nmn]`` and the
+    state is ``x = [q, qd]`` (see :attr:`state_labels`).
+
+    Attributes
+    ----------
+    arm : ArmDescription
+        The arm.
+    modes : tuple of LinkModes
+        Assumed modes of each link, base to tip.
+    stiffness_matrix : ndarray, shape (n_q, n_q)
+        ``K`` [N/m]: ``diag(P_i w_ij^2)`` on the modal coordinates, zero on the joints.
+    damping_matrix : ndarray, shape (n_q, n_q)
+        ``D`` [N s/m]: diagonal, zero on the joint rows.
+    damping : str
+        The damping rule used (``"paper"``, ``"none"`` or ``"modal:ZETA"``).
+    kernel_params : KernelParams
+        Packed parameters for :mod:`flexarm.dynamics._kernels`.
+    """
+
+    arm: ArmDescription
+    modes: tuple[LinkModes, ...]
+    stiffness_matrix: FloatArray
+    damping_matrix: FloatArray
+    damping: str
+    kernel_params: _kernels.KernelParams
+
+    # ------------------------------------------------------------------ sizes
+    @property
+    def n_links(self) -> int:
+        """Number of links n."""
+        return len(self.modes)
+
+    @property
+    def modes_per_link(self) -> tuple[int, ...]:
+        """Assumed modes kept per link ``(m_1, .., m_n)``."""
+        return tuple(lm.n_modes for lm in self.modes)
+
+    @property
+    def n_q(self) -> int:
+        """Number of generalised coordinates ``N = n + sum m_i``."""
+        return self.n_links + sum(self.modes_per_link)
+
+    @property
+    def n_states(self) -> int:
+        """State dimension ``2 N``."""
+        return 2 * self.n_q
+
+    @property
+    def n_inputs(self) -> int:
+        """Number of joint torques n."""
+        return self.n_links
+
+    @cached_property
+    def coordinate_labels(self) -> tuple[str, ...]:
+        """Labels of ``q`` with units, e.g. ``"theta_1 [rad]"``, ``"delta_2_1 [m]"``."""
+        labels = [f"theta_{i + 1} [rad]" for i in range(self.n_links)]
+        for i, m in enumerate(self.modes_per_link):
+            labels += [f"delta_{i + 1}_{j + 1} [m]" for j in range(m)]
+        return tuple(labels)
+
+    @cached_property
+    def state_labels(self) -> tuple[str, ...]:
+        """Labels of ``x = [q, qd]``; rates read ``"d(theta_1)/dt [rad/s]"``."""
+        rates = []
+        for lab in self.coordinate_labels:
+            name, unit = lab.split(" ")
+            rates.append(f"d({name})/dt [{unit[1:-1]}/s]")
+        return (*self.coordinate_labels, *rates)
+
+    @cached_property
+    def input_matrix(self) -> FloatArray:
+        """``Q = [I_n 0]^T`` [-], shape (n_q, n)."""
+        Q = np.zeros((self.n_q, self.n_links))
+        Q[: self.n_links, : self.n_links] = np.eye(self.n_links)
+        return Q
+
+    @cached_property
+    def joint_stiffness(self) -> FloatArray:
+        """Coupling stiffness ``sigma_i`` of each joint [N m/rad], shape (n,)."""
+        return np.array([lm.stiffness for lm in self.modes])
+
+    # ----------------------------------------------------------- validation
+    def _vec(self, name: str, value: ArrayLike, size: int | None = None) -> FloatArray:
+        size = self.n_q if size is None else size
+        out = np.asarray(value, dtype=float)
+        if out.shape != (size,):
+            raise ParameterError(f"`{name}` must have shape ({size},); got {out.shape}")
+        if not np.all(np.isfinite(out)):
+            raise ParameterError(f"`{name}` must be finite")
+        return out
+
+    def free_mask(self, held: Sequence[bool] | None = None) -> np.ndarray:
+        """Which coordinates are free, shape (n_q,) bool.
+
+        A held joint's ``theta_i`` is not free, except at ``sigma_i = 0`` where holding
+        the shaft leaves the link to swing on its hinge (MODEL.md §5).
+        """
+        free = np.ones(self.n_q, dtype=bool)
+        if held is None:
+            return free
+        flags = tuple(held)
+        if len(flags) != self.n_links or not all(
+            isinstance(f, bool | np.bool_) for f in flags
+        ):
+            raise ParameterError(
+                f"`held` must be {self.n_links} bools (one per joint); got {held!r}"
+            )
+        for i, flag in enumerate(flags):
+            if flag and self.joint_stiffness[i] != 0.0:
+                free[i] = False
+        return free
+
+    # ------------------------------------------------------------- dynamics
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
+        """``M(q)``, shape (n_q, n_q), symmetric positive definite (MODEL.md §4)."""
+        return _kernels.mass_matrix(self._vec("q", q), self.kernel_params)
+
+    def coriolis_centrifugal(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
+        """``h(q, qd) = dM/dt qd - 1/2 d(qd^T M qd)/dq``, shape (n_q,) [N m, N]."""
+        return _kernels.bias_forces(
+            self._vec("q", q), self._vec("qd", qd), self.kernel_params
+        )
+
+    def gravity_terms(self, q: ArrayLike) -> FloatArray:
+        """``g(q) = dV_g/dq``, shape (n_q,) [N m, N]; zero without gravity."""
+        return _kernels.gravity_forces(self._vec("q", q), self.kernel_params)
+
+    def accelerations(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        u: ArrayLike | None = None,
+        held: Sequence[bool] | None = None,
+    ) -> FloatArray:
+        """Accelerations ``qdd`` [rad/s^2, m/s^2], shape (n_q,).
+
+        Solves ``M qdd = Q u - h - D qd - K q - g`` on the free coordinates.
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (n_q,)
+            Coordinates and rates.
+        u : array_like, shape (n,), optional
+            Joint torques [N m]; zero if omitted.
+        held : sequence of bool, shape (n,), optional
+            Joints whose shaft is held (``theta_i`` fixed, ``qdd = 0`` there; the joint
+            row becomes a constraint). A held joint with ``sigma = 0`` stays free.
+        """
+        uv = np.zeros(self.n_links) if u is None else self._vec("u", u, self.n_links)
+        return _kernels.forward_dynamics(
+            self._vec("q", q),
+            self._vec("qd", qd),
+            uv,
+            self.free_mask(held),
+            self.kernel_params,
+        )
+
+    def held_reactions(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        u: ArrayLike | None = None,
+        held: Sequence[bool] | None = None,
+    ) -> FloatArray:
+        """Torque the holding constraint adds at each joint [N m], shape (n,).
+
+        ``tau_i = (M qdd + h + D qd + K q + g)_i - u_i`` on held shafts with ``qdd``
+        from :meth:`accelerations`; zero on free joints. The actuator then delivers
+        ``u_i + tau_i``.
+        """
+        qv, qdv = self._vec("q", q), self._vec("qd", qd)
+        uv = np.zeros(self.n_links) if u is None else self._vec("u", u, self.n_links)
+        free = self.free_mask(held)
+        qdd = self.accelerations(qv, qdv, uv, held)
+        M, h, g = _kernels.model_terms(qv, qdv, self.kernel_params)
+        lhs = M @ qdd + h + self.damping_matrix @ qdv + self.stiffness_matrix @ qv + g
+        tau = lhs[: self.n_links] - uv
+        tau[free[: self.n_links]] = 0.0
+        return tau
+
+    # ----------------------------------------------------------- kinematics
+    def point_position(self, i: int, x: ArrayLike, q: ArrayLike) -> FloatArray:
+        """Inertial position [m] of points ``x`` along link ``i`` (0-based).
+
+        Returns shape (2,) for scalar ``x``, else (len(x), 2).
+        """
+        if not (isinstance(i, int | np.integer) and 0 <= i < self.n_links):
+            raise ParameterError(f"`i` must be a link index in [0, {self.n_links - 1}]")
+        xs = np.asarray(x, dtype=float)
+        L = self.modes[i].length
+        if np.any(xs < 0.0) or np.any(xs > L * (1 + 1e-12)):
+            raise ParameterError(f"`x` must lie in [0, {L:g}] m along link {i}")
+        out = kinematics.point_positions(i, xs, self._vec("q", q), self.modes)
+        return out[0] if xs.ndim == 0 else out
+
+    def joint_positions(self, q: ArrayLike) -> FloatArray:
+        """``r_1 .. r_(n+1)`` [m], shape (n + 1, 2); ``r_(n+1)`` is the tip."""
+        return kinematics.joint_positions(self._vec("q", q), self.modes)
+
+    def tip_position(self, q: ArrayLike) -> FloatArray:
+        """Tip position ``r_(n+1)`` [m], shape (2,)."""
+        return self.joint_positions(q)[-1]
+
+    def _deltas(self, q: FloatArray) -> list[FloatArray]:
+        out, k = [], self.n_links
+        for m in self.modes_per_link:
+            out.append(q[k : k + m])
+            k += m
+        return out
+
+    def tip_deflection(self, q: ArrayLike) -> float:
+        """Tip deflection of the last link ``y_n(l_n)`` [m]."""
+        d = self._deltas(self._vec("q", q))[-1]
+        return float(self.modes[-1].tip_value @ d)
+
+    def link_deflections(self, q: ArrayLike) -> FloatArray:
+        """Tip deflection ``y_i(l_i)`` [m] of every link, shape (n,)."""
+        ds = self._deltas(self._vec("q", q))
+        pairs = zip(self.modes, ds, strict=True)
+        return np.array([lm.tip_value @ d for lm, d in pairs])
+
+    def relative_angles(self, q: ArrayLike) -> FloatArray:
+        """``beta_i = theta_i + y_i'(0)`` [rad], shape (n,) — (5)."""
+        qv = self._vec("q", q)
+        ds = self._deltas(qv)
+        return np.array(
+            [
+                qv[i] + float(lm.base_slope @ d)
+                for i, (lm, d) in enumerate(zip(self.modes, ds, strict=True))
+            ]
+        )
+
+    # -------------------------------------------------------------- energies
+    def kinetic_energy(self, q: ArrayLike, qd: ArrayLike) -> float:
+        """Kinetic energy ``T`` (18) [J], by quadrature of the point velocities.
+
+        Independent of :meth:`mass_matrix`; equals ``1/2 qd^T M(q) qd``.
+        """
+        return energy.kinetic_energy(
+            self._vec("q", q), self._vec("qd", qd), self.modes, self.arm
+        )
+
+    def potential_energy(self, q: ArrayLike) -> float:
+        """Potential energy ``V = 1/2 q^T K q`` (+ gravity) (19) [J]."""
+        return energy.potential_energy(
+            self._vec("q", q), self.modes, self.arm, self.stiffness_matrix
+        )
+
+    def total_energy(self, q: ArrayLike, qd: ArrayLike) -> float:
+        """``T + V`` [J]; constant when ``u = 0`` and ``D = 0`` (MODEL.md §4)."""
+        return self.kinetic_energy(q, qd) + self.potential_energy(q)
