@@ -1,0 +1,148 @@
+"""Whole-arm natural frequencies, shafts held and free, and their convergence.
+
+The linearised arm about the stretched configuration (MODEL.md §4-5), from
+:func:`flexarm.analysis.whole_arm.whole_arm_modes`. With held shafts the frequencies
+rise with sigma; with free massless shafts the springs carry no torque, the arm is a
+mechanism (zero-frequency modes) and the sigma dependence of a truncated modal model
+shrinks as modes are added (MODEL.md §5). The table shows both, for several numbers
+of assumed modes per link.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from flexarm._typing import FloatArray
+from flexarm.analysis.whole_arm import whole_arm_modes
+from flexarm.description import ArmDescription
+from flexarm.description._validate import mode_count
+from flexarm.dynamics.assemble import assemble_model
+from flexarm.exceptions import ParameterError
+from flexarm.study.table2 import format_stiffness
+
+__all__ = ["ZERO_FREQUENCY_HZ", "WholeArmTable", "whole_arm_table"]
+
+#: Frequencies below this are counted as rigid-body (mechanism) modes [Hz].
+ZERO_FREQUENCY_HZ: float = 1e-6
+
+_N_SHOWN = 3
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class WholeArmTable:
+    """Lowest non-zero whole-arm frequencies per shaft case, stiffness, mode count.
+
+    Attributes
+    ----------
+    stiffnesses : ndarray, shape (n_s,)
+        Coupling stiffness of both joints [N m/rad].
+    modes : tuple of int, length n_m
+        Assumed modes per link of each column.
+    held_hz, free_hz : ndarray, shape (n_s, n_m, 3)
+        The three lowest non-zero frequencies [Hz] (NaN if fewer).
+    held_zero, free_zero : ndarray of int, shape (n_s, n_m)
+        Number of zero-frequency (rigid-body) modes.
+    """
+
+    stiffnesses: FloatArray
+    modes: tuple[int, ...]
+    held_hz: FloatArray
+    free_hz: FloatArray
+    held_zero: np.ndarray
+    free_zero: np.ndarray
+
+    def frequencies(self, shafts: str) -> FloatArray:
+        """``held_hz`` or ``free_hz``."""
+        if shafts not in ("held", "free"):
+            raise ParameterError(f"`shafts` must be 'held' or 'free'; got {shafts!r}")
+        return self.held_hz if shafts == "held" else self.free_hz
+
+    def zero_modes(self, shafts: str) -> np.ndarray:
+        """``held_zero`` or ``free_zero``."""
+        return self.held_zero if shafts == "held" else self.free_zero
+
+    def spread(self, shafts: str) -> FloatArray:
+        """Relative spread of the first frequency over the finite stiffnesses, per
+        mode count: ``(max - min) / max`` over sigma [-], shape (n_m,)."""
+        f = self.frequencies(shafts)[:, :, 0]
+        return (np.nanmax(f, axis=0) - np.nanmin(f, axis=0)) / np.nanmax(f, axis=0)
+
+    def write_csv(self, path: str | Path) -> None:
+        """One row per shaft case, stiffness and mode count."""
+        with open(path, "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh, lineterminator="\n")
+            w.writerow(
+                (
+                    "shafts",
+                    "stiffness_Nm_per_rad",
+                    "modes_per_link",
+                    "zero_frequency_modes",
+                    *(f"f{k + 1}_Hz" for k in range(_N_SHOWN)),
+                )
+            )
+            for shafts in ("held", "free"):
+                f, z = self.frequencies(shafts), self.zero_modes(shafts)
+                for a, s in enumerate(self.stiffnesses):
+                    for b, m in enumerate(self.modes):
+                        w.writerow(
+                            (
+                                shafts,
+                                format_stiffness(float(s)),
+                                m,
+                                int(z[a, b]),
+                                *(f"{v:.10g}" for v in f[a, b]),
+                            )
+                        )
+
+
+def _nonzero(freqs: FloatArray) -> tuple[FloatArray, int]:
+    f = np.sort(np.asarray(freqs, dtype=float))
+    zero = int(np.count_nonzero(f < ZERO_FREQUENCY_HZ))
+    rest = f[f >= ZERO_FREQUENCY_HZ][:_N_SHOWN]
+    return np.concatenate([rest, np.full(_N_SHOWN - rest.size, np.nan)]), zero
+
+
+def whole_arm_table(
+    arm: ArmDescription, stiffnesses: Sequence[float], modes: Sequence[int] = (2, 4, 6)
+) -> WholeArmTable:
+    """Whole-arm frequencies of ``arm`` about the stretched configuration.
+
+    Parameters
+    ----------
+    arm : ArmDescription
+        The arm; every joint gets each stiffness in turn.
+    stiffnesses : sequence of float
+        Coupling stiffnesses [N m/rad].
+    modes : sequence of int
+        Assumed modes per link, each 1..30; the first should be the arm's own.
+
+    Returns
+    -------
+    WholeArmTable
+    """
+    ms = tuple(mode_count("convergence_modes", m) for m in modes)
+    if not ms:
+        raise ParameterError("`convergence_modes` must hold at least one mode count")
+    sig = np.array([float(s) for s in stiffnesses])
+    shape = (sig.size, len(ms))
+    out = {k: np.full((*shape, _N_SHOWN), np.nan) for k in ("held", "free")}
+    zeros = {k: np.zeros(shape, dtype=int) for k in ("held", "free")}
+    for a, s in enumerate(sig):
+        for b, m in enumerate(ms):
+            model = assemble_model(arm.with_stiffness(s).with_modes(m), damping="none")
+            for shafts in ("held", "free"):
+                res = whole_arm_modes(model, shafts=shafts)
+                out[shafts][a, b], zeros[shafts][a, b] = _nonzero(res.frequencies_hz)
+    return WholeArmTable(
+        stiffnesses=sig,
+        modes=ms,
+        held_hz=out["held"],
+        free_hz=out["free"],
+        held_zero=zeros["held"],
+        free_zero=zeros["free"],
+    )

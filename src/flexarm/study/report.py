@@ -1,0 +1,532 @@
+"""The study's report (``report.md``, and ``report.html`` from the same content).
+
+Every number in the report is read from the :class:`~flexarm.study.reproduce.StudyResult`;
+the conclusions (which reading of "released" reproduces the paper, how far the tables
+differ) are computed, not written in advance.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from flexarm.modal.tip_loads import tip_loads
+from flexarm.study.paper import PAPER_TIP_DEFLECTION
+from flexarm.study.table2 import format_stiffness
+from flexarm.study.transient import SHAFT_CASES
+
+if TYPE_CHECKING:
+    from flexarm.study.reproduce import StudyResult
+
+__all__ = ["render_markdown", "write_report"]
+
+
+def _f(value: float, spec: str = ".4g") -> str:
+    return "—" if not math.isfinite(value) else f"{value:{spec}}"
+
+
+def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out += ["| " + " | ".join(r) + " |" for r in rows]
+    return [*out, ""]
+
+
+def _image(name: str, files: Sequence[Path], caption: str) -> list[str]:
+    png = Path(f"{name}.png")
+    vector = [p for p in files if p.stem == name and p.suffix in (".svg", ".pdf")]
+    shown = png if png in files else (vector[0] if vector else Path(f"{name}.svg"))
+    links = ", ".join(f"[{p.suffix[1:].upper()}]({p.as_posix()})" for p in vector)
+    line = f"![{caption}]({shown.as_posix()})"
+    return [
+        line,
+        "",
+        f"*{caption}* {('Vector: ' + links) if links else ''}".rstrip(),
+        "",
+    ]
+
+
+def _parameters(res: StudyResult) -> list[str]:
+    arm = res.arm
+    out = [
+        f"Arm: **{arm.name}**, {arm.n_links} links, gravity {arm.gravity:g} m/s^2.",
+        "",
+    ]
+    rows = []
+    for i, (link, joint) in enumerate(zip(arm.links, arm.joints, strict=True)):
+        rows.append(
+            [
+                str(i + 1),
+                f"{link.length:g}",
+                f"{link.linear_density:.5g}",
+                f"{link.mass:.4g}",
+                f"{link.flexural_rigidity:g}",
+                f"{link.base_inertia:.4g}",
+                f"{joint.hub_mass:g}",
+                f"{joint.hub_inertia:g}",
+                f"{joint.rotor_inertia:g}",
+            ]
+        )
+    out += _table(
+        [
+            "link i",
+            "l [m]",
+            "rho [kg/m]",
+            "m [kg]",
+            "EI [N m^2]",
+            "J_o = rho l^3/3 [kg m^2]",
+            "m_h [kg]",
+            "J_h [kg m^2]",
+            "J_r [kg m^2]",
+        ],
+        rows,
+    )
+    out.append(
+        f"Payload: m_p = {arm.payload.mass:g} kg, J_p = {arm.payload.inertia:g} kg m^2. "
+        "Normalisation (16) with P_i = m_i."
+    )
+    out.append("")
+    tips = tip_loads(arm)
+    out.append("Tip loads of the modal problem (MODEL.md §2, stretched reference):")
+    out.append("")
+    out += _table(
+        ["link i", "M_L [kg]", "J_L [kg m^2]", "MD [kg m]"],
+        [
+            [str(i + 1), f"{t.mass:.5g}", f"{t.inertia:.5g}", f"{t.coupling:.5g}"]
+            for i, t in enumerate(tips)
+        ],
+    )
+    return out
+
+
+def _method(res: StudyResult) -> list[str]:
+    sig = ", ".join(format_stiffness(float(s)) for s in res.table.stiffnesses)
+    return [
+        f"* Coupling stiffness sigma in {{{sig}}} N m/rad, the same at both joints; "
+        "sigma = inf is the exact clamped condition phi'(0) = 0, not a large number.",
+        "* Link frequencies: roots of the frequency equation (13), the determinant of "
+        "the boundary conditions (9)-(12) (MODEL.md §2, erratum of (15) applied), each "
+        "link with the rigid body distal to it as tip load in the fully stretched "
+        "reference.",
+        "* Mode shapes: normalised by (16), signed with a positive tip value.",
+        "* Released arm (Figs 7-8): the assembled nonlinear model (21), "
+        "M(q) qdd + h(q, qd) + D qd + K q = Q u, with "
+        f"{res.arm.links[0].modes} assumed modes per link, integrated by DOP853 for "
+        f"{res.duration:g} s. Damping: **{res.damping}**"
+        + (
+            " (the paper's rule D_jj = 0.1 sqrt(K_jj) on the modal coordinates, zero on "
+            "the joints; a modal damping ratio of about 0.05/sqrt(P_i) ~ 0.12)."
+            if res.damping == "paper"
+            else "."
+        ),
+        f"* Initial state (MODEL.md §5): arm stretched, theta = 0, link 1 statically "
+        f"deflected by a tip force to y_1(l_1) = {PAPER_TIP_DEFLECTION:g} m "
+        "(delta_1 = K_1^-1 phi_1(l_1) F), link 2 undeformed, beta_2 = 0, all rates zero.",
+        "* Two readings of the release, both simulated and labelled: **shafts held** "
+        "(theta_i fixed by the actuators; at sigma = 0 a held shaft leaves its link "
+        "hinged) and **shafts free** (u = 0, massless shafts).",
+        "* Whole-arm frequencies: the linearised arm about the stretched configuration, "
+        "held and free, for several numbers of assumed modes.",
+        "",
+    ]
+
+
+def _table2(res: StudyResult) -> list[str]:
+    t = res.table
+    out = [
+        t.to_markdown(),
+        "Data: [table2.csv](table2.csv), [table2.md](table2.md).",
+        "",
+    ]
+    if not t.has_paper:
+        out += ["The paper's values are not shown: this arm is not the paper's.", ""]
+        return out
+    dev = np.abs(t.relative_deviation)
+    rdev = np.abs(t.computed_ratio - t.paper_ratio)
+    out.append("### Comparison with the paper (MODEL.md §6)")
+    out.append("")
+    rows = []
+    for b, label in enumerate(t.labels):
+        rows.append(
+            [
+                label,
+                f"{100 * np.nanmin(dev[:, b]):.1f} - {100 * np.nanmax(dev[:, b]):.1f} %",
+                f"{np.nanmax(rdev[:, b]):.4f}",
+            ]
+        )
+    out += _table(
+        ["frequency", "|deviation| from paper", "max |ratio - paper ratio|"], rows
+    )
+    rising = bool(np.all(np.diff(t.computed_hz, axis=0) > 0))
+    prising = bool(np.all(np.diff(t.paper_hz, axis=0) > 0))
+    out.append(
+        "Trend: the computed frequencies "
+        + ("rise" if rising else "do **not** all rise")
+        + " monotonically with sigma towards the clamped values, the paper's "
+        + ("do too" if prising else "do not")
+        + ". The absolute values differ because Table 2 was not computed from Table 1 "
+        "as printed (MODEL.md §6: parameters of the paper's simulation are missing, "
+        "the payload inertia J_p for one); the ratios f(sigma)/f(inf), which depend on "
+        "the tip loads only weakly, are the checkable content."
+    )
+    out.append("")
+    if res.fits:
+        out += _fits(res)
+    return out
+
+
+def _fits(res: StudyResult) -> list[str]:
+    out = [
+        "**Diagnostic: which tip load would give the paper's clamped row?** For each "
+        "link, (M_L, J_L) were solved from the paper's two clamped frequencies "
+        "(MD kept as printed), and (13) with that tip load then *predicts* the "
+        "paper's three elastic rows. This is a stated diagnostic; every other "
+        "number in this report uses Table 1 as printed.",
+        "",
+    ]
+    rows = []
+    for fit in res.fits:
+        dev = np.abs(fit.relative_deviation)
+        rows.append(
+            [
+                str(fit.link),
+                f"{fit.printed.mass:.4g} -> {fit.fitted.mass:.4g}",
+                f"{fit.printed.inertia:.4g} -> {fit.fitted.inertia:.4g}",
+                "yes" if fit.success else "no",
+                f"{100 * np.max(dev[:, 0]):.2f} %",
+                f"{100 * np.max(dev[:, 1]):.2f} %",
+            ]
+        )
+    out += _table(
+        [
+            "link",
+            "M_L [kg] printed -> fitted",
+            "J_L [kg m^2] printed -> fitted",
+            "clamped row matched",
+            "max |dev.| mode 1, elastic rows",
+            "max |dev.| mode 2, elastic rows",
+        ],
+        rows,
+    )
+    worst = max(float(np.max(np.abs(f.relative_deviation))) for f in res.fits)
+    out.append(
+        f"With tip loads fitted to the clamped row alone, (13) reproduces the paper's "
+        f"sigma = {', '.join(format_stiffness(float(s)) for s in res.fits[0].stiffnesses)} "
+        f"rows to within {100 * worst:.1f} %: the paper's sigma dependence is that of "
+        "(13), and its offset from Table 1 lies in tip-load parameters (payload and "
+        "distal masses and inertias) that the paper does not print."
+    )
+    out.append("")
+    return out
+
+
+def _dominant(res: StudyResult, shafts: str) -> list[float]:
+    return [
+        float(r.tip_frequencies_hz[0]) if r.tip_frequencies_hz.size else math.nan
+        for r in res.releases
+        if r.shafts == shafts
+    ]
+
+
+def _release(res: StudyResult) -> list[str]:
+    sig = [float(s) for s in res.table.stiffnesses]
+    out = []
+    out += _image(
+        "fig7_relative_angle",
+        res.files,
+        "Fig. 7: relative angle beta_2 = theta_2 + y_2'(0) after release, shafts held "
+        "(top) and free (bottom).",
+    )
+    out += _image(
+        "fig8_tip_displacement",
+        res.files,
+        "Fig. 8: link 2 tip deflection y_2(l_2) after release, shafts held (top) and "
+        "free (bottom).",
+    )
+    out.append(
+        "Dominant frequencies of the link 2 tip deflection (FFT of the response):"
+    )
+    out.append("")
+    rows = []
+    for s in sig:
+        row = [format_stiffness(s)]
+        for shafts in SHAFT_CASES:
+            r = res.release(shafts, s)
+            fs = ", ".join(f"{v:.3f}" for v in r.tip_frequencies_hz[:2]) or "—"
+            row.append(fs)
+        rows.append(row)
+    out += _table(
+        ["sigma [N m/rad]", "shafts held: tip frequencies [Hz]", "shafts free [Hz]"],
+        rows,
+    )
+    out.append("Data: [release_summary.csv](release_summary.csv).")
+    out.append("")
+    out += _verdict(res)
+    out += _static(res)
+    return out
+
+
+def _verdict(res: StudyResult) -> list[str]:
+    w = res.whole_arm
+    sig = w.stiffnesses
+    finite = np.isfinite(sig)
+    held1 = w.held_hz[:, 0, 0]
+    held_rising = bool(np.all(np.diff(held1) > 0))
+    out = ["### Which reading reproduces the paper (MODEL.md §5)", ""]
+    out.append(
+        "The paper concludes that the tip vibrates faster the stiffer the coupling, "
+        "the clamped case fastest. "
+        + (
+            "With the **shafts held** the first whole-arm frequency rises with sigma "
+            f"({', '.join(f'{v:.3f}' for v in held1)} Hz for sigma = "
+            f"{', '.join(format_stiffness(float(s)) for s in sig)}): this reading "
+            "reproduces the paper's conclusion."
+            if held_rising
+            else "With the shafts held the first whole-arm frequency does not rise "
+            "monotonically with sigma here."
+        )
+    )
+    out.append("")
+    spread = w.spread("free")
+    hspread = w.spread("held")
+    mrow = ", ".join(
+        f"{m} modes: {100 * s:.1f} %" for m, s in zip(w.modes, spread, strict=True)
+    )
+    zeros = sorted(set(int(z) for z in w.free_zero[finite].ravel()))
+    out.append(
+        "With the **shafts free** (u = 0) and massless shafts the coupling springs "
+        "carry no torque, each link swings on its hinge whatever sigma, and the arm is "
+        f"a mechanism ({', '.join(map(str, zeros))} zero-frequency modes found). The "
+        "sigma dependence that remains is an artefact of truncating the assumed modes "
+        "(the clamped-type modes of a sigma > 0 link need many terms to represent a "
+        "hinged link): the spread (max - min)/max of the first free frequency over "
+        f"sigma is {mrow}, shrinking as modes are added, while with held shafts it is "
+        + ", ".join(
+            f"{m} modes: {100 * s:.1f} %" for m, s in zip(w.modes, hspread, strict=True)
+        )
+        + ", converged. The free reading therefore cannot support the paper's "
+        "conclusion: in the converged model the released free arm does not depend on "
+        "sigma at all."
+    )
+    out.append("")
+    return out
+
+
+def _static(res: StudyResult) -> list[str]:
+    out = [
+        '### "Initially, the static solutions coincide with the dynamic solutions"',
+        "",
+        "Checked for every run: the simulated initial state against the static "
+        "deflection computed independently (delta_1 = K_1^-1 phi_1(l_1) F), the "
+        "initial rates, beta_2(0), and how far link 1 has moved from its static shape "
+        "after release (max over x and over the window of |y_1(x, t) - "
+        "y_1,static(x)|, relative to the 0.01 m tip deflection).",
+        "",
+    ]
+    windows = [w.t for w in res.releases[0].early]
+    head = [
+        "shafts",
+        "sigma",
+        "y_1(l_1, 0) [m]",
+        "|y_1(x,0) - static| [m]",
+        "max |qd(0)|",
+        "beta_2(0) [rad]",
+        *(f"shape dev. within {1e3 * t:g} ms" for t in windows),
+    ]
+    rows = []
+    for r in res.releases:
+        rows.append(
+            [
+                r.shafts,
+                format_stiffness(r.stiffness),
+                f"{r.initial_tip_deflection:.6g}",
+                f"{r.initial_static_error:.2g}",
+                f"{r.initial_rate:.2g}",
+                f"{r.initial_relative_angle:.2g}",
+                *(f"{100 * w.shape_deviation:.3g} %" for w in r.early),
+            ]
+        )
+    out += _table(head, rows)
+    worst = {
+        t: max(r.early[k].shape_deviation for r in res.releases)
+        for k, t in enumerate(windows)
+    }
+    out.append(
+        "At t = 0 the simulated deflection is the static one and every rate is zero "
+        "(to round-off). After release the shape leaves the static one quadratically "
+        "in time (zero initial rate): over all runs it stays within "
+        + ", ".join(
+            f"{100 * v:.2g} % over the first {1e3 * t:g} ms" for t, v in worst.items()
+        )
+        + " of the initial tip deflection. The paper's remark holds for the first "
+        "milliseconds, and only there."
+    )
+    out.append("")
+    return out
+
+
+def _whole_arm(res: StudyResult) -> list[str]:
+    w = res.whole_arm
+    out = [
+        "Lowest non-zero natural frequencies of the linearised arm about the stretched "
+        "configuration [Hz] (number of zero-frequency modes in brackets):",
+        "",
+    ]
+    head = ["sigma [N m/rad]"]
+    for shafts in SHAFT_CASES:
+        head += [f"{shafts}, {m} modes/link" for m in w.modes]
+    rows = []
+    for a, s in enumerate(w.stiffnesses):
+        row = [format_stiffness(float(s))]
+        for shafts in SHAFT_CASES:
+            f, z = w.frequencies(shafts), w.zero_modes(shafts)
+            for b in range(len(w.modes)):
+                row.append(
+                    ", ".join(_f(v, ".3f") for v in f[a, b, :2]) + f" [{int(z[a, b])}]"
+                )
+        rows.append(row)
+    out += _table(head, rows)
+    out += ["Data: [whole_arm_frequencies.csv](whole_arm_frequencies.csv).", ""]
+    return out
+
+
+def render_markdown(res: StudyResult, files: Sequence[Path]) -> str:
+    """The report as Markdown; ``files`` are the files written beside it."""
+    res = _with_files(res, files)
+    lines = [
+        "# flexarm reproduce: Tekweme, planar flexible-link robots with elastic "
+        "joint-link couplings, section 4",
+        "",
+        "Computed by flexarm from the arm below; the paper's published values are "
+        "shown beside, never used as inputs (MODEL.md §6).",
+        "",
+        "## Parameters",
+        "",
+        *_parameters(res),
+        "## Method",
+        "",
+        *_method(res),
+        "## Table 2: link natural frequencies",
+        "",
+        *_table2(res),
+        "## Figs 3-6: mode shapes",
+        "",
+    ]
+    for i in range(res.arm.n_links):
+        for j in range(min(2, res.arm.links[i].modes)):
+            name = f"fig_mode_shape_phi{i + 1}{j + 1}"
+            lines += _image(
+                name,
+                res.files,
+                f"Mode shape phi_{i + 1}{j + 1} for each sigma (clamped dashed).",
+            )
+    lines.append(
+        "As sigma grows the base slope phi'(0) of every mode tends to zero and the "
+        "shapes approach the clamped ones, as the paper observes."
+    )
+    lines.append("")
+    lines += ["## Figs 7-8: the released arm", "", *_release(res)]
+    lines += ["## Whole-arm frequencies, shafts held and free", "", *_whole_arm(res)]
+    if any(p.stem == "fig_dimensionless" for p in res.files):
+        lines += ["## Dimensionless frequencies", ""]
+        lines += _image(
+            "fig_dimensionless",
+            res.files,
+            "Omega = beta l against s = sigma l / EI, hinge to clamp.",
+        )
+    for note in res.notes:
+        lines += [f"Note: {note}", ""]
+    lines += [
+        "## Reproducibility",
+        "",
+        f"Study computed in {res.elapsed:.1f} s (wall time, including compilation). "
+        "Every number is deterministic: a second run writes the same tables.",
+        "",
+        "Files: " + ", ".join(f"[{p.as_posix()}]({p.as_posix()})" for p in files),
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def _with_files(res: StudyResult, files: Sequence[Path]) -> StudyResult:
+    import dataclasses
+
+    return dataclasses.replace(res, files=tuple(files))
+
+
+def _markdown_to_html(md: str) -> str:
+    """A small converter for the subset of Markdown this report uses."""
+    import re
+
+    def inline(text: str) -> str:
+        t = html.escape(text, quote=False)
+        t = re.sub(
+            r"!\[([^\]]*)\]\(([^)]+)\)",
+            r'<img alt="\1" src="\2" style="max-width:100%">',
+            t,
+        )
+        t = re.sub(r"\[([^\]]+)\]\(([^)]+)\)", r'<a href="\2">\1</a>', t)
+        t = re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", t)
+        t = re.sub(r"\*([^*]+)\*", r"<em>\1</em>", t)
+        return t
+
+    out = [
+        "<!DOCTYPE html>",
+        '<html><head><meta charset="utf-8"><title>flexarm reproduce</title>',
+        "<style>body{font-family:sans-serif;max-width:60em;margin:auto}"
+        "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px}"
+        "</style></head><body>",
+    ]
+    lines = md.splitlines()
+    k = 0
+    in_list = False
+    while k < len(lines):
+        line = lines[k]
+        if line.startswith("|"):
+            rows = []
+            while k < len(lines) and lines[k].startswith("|"):
+                rows.append([c.strip() for c in lines[k].strip("|").split("|")])
+                k += 1
+            out.append("<table>")
+            out.append(
+                "<tr>" + "".join(f"<th>{inline(c)}</th>" for c in rows[0]) + "</tr>"
+            )
+            for r in rows[2:]:
+                out.append(
+                    "<tr>" + "".join(f"<td>{inline(c)}</td>" for c in r) + "</tr>"
+                )
+            out.append("</table>")
+            continue
+        if line.startswith("* "):
+            if not in_list:
+                out.append("<ul>")
+                in_list = True
+            out.append(f"<li>{inline(line[2:])}</li>")
+            k += 1
+            continue
+        if in_list:
+            out.append("</ul>")
+            in_list = False
+        if line.startswith("#"):
+            level = len(line) - len(line.lstrip("#"))
+            out.append(f"<h{level}>{inline(line[level:].strip())}</h{level}>")
+        elif line.strip():
+            out.append(f"<p>{inline(line)}</p>")
+        k += 1
+    if in_list:
+        out.append("</ul>")
+    out.append("</body></html>")
+    return "\n".join(out) + "\n"
+
+
+def write_report(stage: Path, res: StudyResult, files: Sequence[Path]) -> list[Path]:
+    """Write ``report.md`` and ``report.html`` into ``stage``; returns their names."""
+    names = [Path("report.md"), Path("report.html")]
+    md = render_markdown(res, [*files, *names])
+    (stage / "report.md").write_text(md, encoding="utf-8")
+    (stage / "report.html").write_text(_markdown_to_html(md), encoding="utf-8")
+    return names

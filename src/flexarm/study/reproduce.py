@@ -1,0 +1,359 @@
+"""The paper's study end to end (``flexarm reproduce``): tables, figures, report.
+
+:func:`reproduce` computes Table 2, Figs 3-8, the whole-arm frequencies and the
+comparison with the paper (MODEL.md §5-6) from an arm (Table 1 by default), and writes
+everything into a directory through a staging directory, so that a failed run
+leaves no half-written report (:mod:`flexarm.study._output`).
+"""
+
+from __future__ import annotations
+
+import csv
+import logging
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from flexarm.description import ArmDescription
+from flexarm.description._validate import positive
+from flexarm.dynamics.assemble import parse_damping
+from flexarm.exceptions import ParameterError
+from flexarm.modal.analysis import modal_analysis
+from flexarm.study import figures
+from flexarm.study._output import staged_directory
+from flexarm.study.arm_modes import WholeArmTable, whole_arm_table
+from flexarm.study.explain import TipLoadFit, fit_paper_tip_loads
+from flexarm.study.paper import PAPER_STIFFNESSES, PAPER_TIP_DEFLECTION
+from flexarm.study.table2 import FrequencyTable, format_stiffness, frequency_table
+from flexarm.study.transient import SHAFT_CASES, ReleaseRun, release_run
+
+__all__ = [
+    "DEFAULT_DURATION",
+    "DEFAULT_SAMPLE_TIME",
+    "ProgressCallback",
+    "StudyResult",
+    "reproduce",
+]
+
+logger = logging.getLogger(__name__)
+
+#: Simulated time after release [s]: about five periods of the slowest held mode,
+#: by which the paper's damping (D = 0.1 sqrt(K), zeta ~ 0.12) has removed > 99 %.
+DEFAULT_DURATION: float = 5.0
+#: Output sample time of the responses [s] (2 kHz, far above the highest mode).
+DEFAULT_SAMPLE_TIME: float = 5e-4
+
+#: ``progress(step, n_steps, message)``: called before each step of the study.
+ProgressCallback = Callable[[int, int, str], None]
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class StudyResult:
+    """What :func:`reproduce` computed and where it wrote it.
+
+    Attributes
+    ----------
+    out : Path
+        The output directory.
+    files : tuple of Path
+        Files written, relative to ``out``.
+    arm : ArmDescription
+        The arm of the study.
+    table : FrequencyTable
+        Table 2.
+    fits : tuple of TipLoadFit
+        The tip-load diagnostic (MODEL.md §6); empty without paper values.
+    releases : tuple of ReleaseRun
+        Figs 7-8 runs, by shaft case then stiffness.
+    whole_arm : WholeArmTable
+        Whole-arm frequencies, held and free.
+    duration : float
+        Simulated time [s].
+    damping : str
+        Damping rule of the simulations.
+    elapsed : float
+        Wall time of the study [s].
+    """
+
+    out: Path
+    files: tuple[Path, ...]
+    arm: ArmDescription
+    table: FrequencyTable
+    fits: tuple[TipLoadFit, ...]
+    releases: tuple[ReleaseRun, ...]
+    whole_arm: WholeArmTable
+    duration: float
+    damping: str
+    elapsed: float
+    notes: tuple[str, ...] = field(default=())
+
+    def release(self, shafts: str, stiffness: float) -> ReleaseRun:
+        """The run of one shaft case and stiffness."""
+        for run in self.releases:
+            if run.shafts == shafts and run.stiffness == stiffness:
+                return run
+        raise KeyError((shafts, stiffness))
+
+
+def _default_arm() -> ArmDescription:
+    from flexarm.models import tekweme_two_link
+
+    return tekweme_two_link()
+
+
+def reproduce(
+    out: str | Path = "results",
+    arm: ArmDescription | None = None,
+    *,
+    stiffnesses: Sequence[float] = PAPER_STIFFNESSES,
+    duration: float = DEFAULT_DURATION,
+    sample_time: float = DEFAULT_SAMPLE_TIME,
+    damping: str = "paper",
+    convergence_modes: Sequence[int] = (2, 4, 6),
+    formats: Sequence[str] = figures.FIGURE_FORMATS,
+    progress: ProgressCallback | None = None,
+) -> StudyResult:
+    """Run the paper's study (section 4, MODEL.md §5) and write it into ``out``.
+
+    Parameters
+    ----------
+    out : str or Path
+        Output directory; created, or updated file by file if it exists.
+    arm : ArmDescription, optional
+        The arm; default the paper's Table 1 (:func:`flexarm.models.tekweme_two_link`).
+        Its joint stiffnesses are replaced by each of ``stiffnesses``.
+    stiffnesses : sequence of float
+        Coupling stiffnesses of both joints [N m/rad], ``inf`` allowed.
+    duration : float
+        Simulated time after release [s], in (0, 60].
+    sample_time : float
+        Output sample time of the responses [s], in (0, duration / 20].
+    damping : str
+        Damping rule of the simulations (MODEL.md §4): ``"paper"``, ``"none"`` or
+        ``"modal:ZETA"``.
+    convergence_modes : sequence of int
+        Modes per link of the whole-arm convergence table (free vs held shafts).
+    formats : sequence of str
+        Figure formats (``"svg"``, ``"pdf"``, ``"png"``).
+    progress : callable, optional
+        ``progress(step, n_steps, message)``, called before each step.
+
+    Returns
+    -------
+    StudyResult
+
+    Raises
+    ------
+    ParameterError
+        Bad arguments, an arm with fewer than two links, or an ``out`` that cannot be
+        written (nothing is written then).
+    """
+    start = time.perf_counter()
+    arm = _default_arm() if arm is None else arm
+    if not isinstance(arm, ArmDescription):
+        raise ParameterError("`arm` must be an ArmDescription")
+    if arm.n_links < 2:
+        raise ParameterError(
+            "`arm` must have at least two links (Figs 7-8 use beta_2); "
+            f"got {arm.n_links}"
+        )
+    duration = positive("duration", duration)
+    if duration > 60.0:
+        raise ParameterError(f"`duration` must be in (0, 60] s; got {duration:g}")
+    sample_time = positive("sample_time", sample_time)
+    if sample_time > duration / 20.0:
+        raise ParameterError(
+            f"`sample_time` must be in (0, duration / 20] s; got {sample_time:g}"
+        )
+    kind, zeta = parse_damping(damping)
+    damping_name = kind if kind != "modal" else f"modal:{zeta:g}"
+    formats = tuple(formats)
+    bad = [f for f in formats if f not in ("svg", "pdf", "png")]
+    if not formats or bad:
+        raise ParameterError(f"`formats` must be among svg, pdf, png; got {formats!r}")
+    sig = tuple(float(s) for s in stiffnesses)
+
+    n_steps = 6 + 2 * len(sig)
+    counter = iter(range(1, n_steps + 1))
+
+    def step(message: str) -> None:
+        k = next(counter)
+        logger.info("[%d/%d] %s", k, n_steps, message)
+        if progress is not None:
+            progress(k, n_steps, message)
+
+    written: list[Path] = []
+    with staged_directory(out) as stage:
+
+        def save(fig: object, name: str) -> None:
+            for p in figures.save_figure(fig, stage / name, formats):  # type: ignore[arg-type]
+                written.append(p.relative_to(stage))
+
+        step("Table 2: link frequencies from the frequency equation (13)")
+        table = frequency_table(arm, sig)
+        table.write_csv(stage / "table2.csv")
+        (stage / "table2.md").write_text(table.to_markdown(), encoding="utf-8")
+        written += [Path("table2.csv"), Path("table2.md")]
+        fits = fit_paper_tip_loads(arm, table)
+
+        step("Figs 3-6: mode shapes")
+        by_sigma = [(s, modal_analysis(arm.with_stiffness(s))) for s in sig]
+        for i in range(arm.n_links):
+            for j in range(min(2, arm.links[i].modes)):
+                fig = figures.mode_shape_figure(
+                    [(s, modes[i]) for s, modes in by_sigma], link=i + 1, mode=j + 1
+                )
+                save(fig, f"fig_mode_shape_phi{i + 1}{j + 1}")
+
+        step("Whole-arm frequencies, shafts held and free")
+        whole = whole_arm_table(arm, sig, convergence_modes)
+        whole.write_csv(stage / "whole_arm_frequencies.csv")
+        written.append(Path("whole_arm_frequencies.csv"))
+
+        releases = []
+        for shafts in SHAFT_CASES:
+            for s in sig:
+                step(
+                    f"Figs 7-8: release, shafts {shafts}, sigma = {format_stiffness(s)}"
+                )
+                releases.append(
+                    release_run(
+                        arm.with_stiffness(s),
+                        shafts=shafts,
+                        duration=duration,
+                        sample_time=sample_time,
+                        damping=damping,
+                        tip_deflection=PAPER_TIP_DEFLECTION,
+                    )
+                )
+        _write_release_csv(stage / "release_summary.csv", releases)
+        written.append(Path("release_summary.csv"))
+
+        step("Figs 7-8: figures")
+        _release_figures(releases, save)
+
+        step("Dimensionless frequency plot")
+        notes = _dimensionless_figure(arm, save)
+
+        step("Report")
+        result = StudyResult(
+            out=Path(out),
+            files=(),
+            arm=arm,
+            table=table,
+            fits=fits,
+            releases=tuple(releases),
+            whole_arm=whole,
+            duration=duration,
+            damping=damping_name,
+            elapsed=time.perf_counter() - start,
+            notes=notes,
+        )
+        from flexarm.study.report import write_report
+
+        written += write_report(stage, result, tuple(written))
+    elapsed = time.perf_counter() - start
+    return StudyResult(
+        out=Path(out),
+        files=tuple(written),
+        arm=arm,
+        table=table,
+        fits=fits,
+        releases=tuple(releases),
+        whole_arm=whole,
+        duration=duration,
+        damping=damping_name,
+        elapsed=elapsed,
+        notes=notes,
+    )
+
+
+def _release_figures(releases: Sequence[ReleaseRun], save: Callable) -> None:
+    panels_angle = []
+    panels_tip = []
+    for shafts in SHAFT_CASES:
+        runs = [r for r in releases if r.shafts == shafts]
+        title = (
+            "shafts held by the actuators (theta fixed)"
+            if shafts == "held"
+            else "shafts free (u = 0)"
+        )
+        panels_angle.append(
+            (title, [(r.stiffness, r.t[::2], r.relative_angle[::2]) for r in runs])
+        )
+        panels_tip.append(
+            (title, [(r.stiffness, r.t[::2], r.tip_deflection[::2]) for r in runs])
+        )
+    damping = releases[0].damping
+    save(
+        figures.time_response_figure(
+            panels_angle,
+            ylabel="Relative angle $\\beta_2$ [mrad]",
+            title="Fig. 7: relative angle between links 1 and 2 after release "
+            f"(damping: {damping})",
+            scale=1e3,
+        ),
+        "fig7_relative_angle",
+    )
+    n = len(releases[0].t)
+    del n
+    save(
+        figures.time_response_figure(
+            panels_tip,
+            ylabel="Tip deflection $y_2(l_2)$ [mm]",
+            title=f"Fig. 8: link 2 tip displacement after release (damping: {damping})",
+            scale=1e3,
+        ),
+        "fig8_tip_displacement",
+    )
+
+
+def _dimensionless_figure(arm: ArmDescription, save: Callable) -> tuple[str, ...]:
+    try:
+        from flexarm.plotting import dimensionless as dimensionless_plot
+    except ImportError:
+        return (
+            "The dimensionless plot (flexarm.plotting.dimensionless) is not available.",
+        )
+    fig = dimensionless_plot.plot_dimensionless(arm)  # type: ignore[attr-defined]
+    save(fig, "fig_dimensionless")
+    return ()
+
+
+def _write_release_csv(path: Path, releases: Sequence[ReleaseRun]) -> None:
+    cols = (
+        "shafts",
+        "stiffness_Nm_per_rad",
+        "dominant_tip_frequency_1_Hz",
+        "dominant_tip_frequency_2_Hz",
+        "initial_tip_deflection_m",
+        "initial_static_error_m",
+        "initial_rate",
+        "initial_relative_angle_rad",
+        "max_abs_relative_angle_rad",
+        "max_abs_tip_deflection_m",
+    )
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh, lineterminator="\n")
+        w.writerow(cols)
+        for r in releases:
+            f = list(r.tip_frequencies_hz[:2]) + [math.nan] * (
+                2 - len(r.tip_frequencies_hz[:2])
+            )
+            w.writerow(
+                [
+                    r.shafts,
+                    format_stiffness(r.stiffness),
+                    *(f"{v:.10g}" for v in f),
+                    f"{r.initial_tip_deflection:.10g}",
+                    f"{r.initial_static_error:.10g}",
+                    f"{r.initial_rate:.10g}",
+                    f"{r.initial_relative_angle:.10g}",
+                    f"{float(np.max(np.abs(r.relative_angle))):.10g}",
+                    f"{float(np.max(np.abs(r.tip_deflection))):.10g}",
+                ]
+            )
