@@ -1,1 +1,144 @@
-"""flexarm.cli."""
+"""The ``flexarm`` command line: a thin argparse layer over the public API.
+
+Subcommands live in ``flexarm.cli._<name>`` modules (``_modes``, ``_simulate``,
+``_reproduce``, ``_validate``); each that exists is registered, and each provides
+``add_args(parser)`` and ``run(args) -> int``.
+
+Exit status: 0 success; 2 bad input (`ParameterError`, `ConfigError`, a missing or
+unreadable file, malformed TOML, a usage error) with one line
+``flexarm: error: ...`` on stderr; 1 a run that failed (`SimulationError`,
+`ModalAnalysisError`). ``--debug`` shows the traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import traceback
+from collections.abc import Sequence
+
+from flexarm.exceptions import FlexarmError, ParameterError
+
+__all__ = ["SUBCOMMANDS", "build_parser", "main"]
+
+#: Subcommand names, in the order ``flexarm --help`` lists them.
+SUBCOMMANDS = ("modes", "simulate", "reproduce", "validate")
+
+
+def _version() -> str:
+    from flexarm import __version__
+
+    return __version__
+
+
+class _Unavailable:
+    """Stands in for a subcommand module that exists but cannot be imported."""
+
+    def __init__(self, name: str, err: ImportError) -> None:
+        self.__doc__ = f"(unavailable: {_one_line(err)})"
+        self._message = f"`{name}` is unavailable: {_one_line(err)}"
+
+    def add_args(self, parser: argparse.ArgumentParser) -> None:
+        parser.add_argument("rest", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+
+    def run(self, args: argparse.Namespace) -> int:
+        print(f"flexarm: error: {self._message}", file=sys.stderr)
+        return 1
+
+
+def _subcommand_modules() -> dict[str, object]:
+    out: dict[str, object] = {}
+    for name in SUBCOMMANDS:
+        modname = f"flexarm.cli._{name}"
+        try:
+            module: object = importlib.import_module(modname)
+        except ModuleNotFoundError as err:
+            if err.name == modname:  # not written (yet): not registered
+                continue
+            module = _Unavailable(name, err)
+        except ImportError as err:
+            module = _Unavailable(name, err)
+        out[name] = module
+    return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``flexarm`` argument parser with every available subcommand registered."""
+    parser = argparse.ArgumentParser(
+        prog="flexarm",
+        description="Planar multilink flexible robot arms with elastic joint-link "
+        "couplings: link modes, dynamics, simulation.",
+    )
+    parser.add_argument("--version", action="version", version=f"flexarm {_version()}")
+    parser.add_argument(
+        "--debug", action="store_true", help="show the full traceback on errors"
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, module in _subcommand_modules().items():
+        doc = (module.__doc__ or "").strip().splitlines()
+        help_text = doc[0] if doc else None
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        p.add_argument(
+            "--debug",
+            action="store_true",
+            default=argparse.SUPPRESS,
+            help="show the full traceback on errors",
+        )
+        module.add_args(p)  # type: ignore[attr-defined]
+        p.set_defaults(_run=module.run)  # type: ignore[attr-defined]
+    return parser
+
+
+def _one_line(err: BaseException) -> str:
+    text = str(err) or type(err).__name__
+    return " ".join(text.split())
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``flexarm`` with ``argv`` (default ``sys.argv[1:]``); return the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Command-line arguments without the program name.
+
+    Returns
+    -------
+    int
+        0 success, 1 failed run, 2 bad input or usage error.
+    """
+    parser = build_parser()
+    try:
+        args = parser.parse_args(None if argv is None else list(argv))
+    except SystemExit as exc:  # --help, --version, usage errors
+        code = exc.code
+        return code if isinstance(code, int) else (0 if code is None else 2)
+    if getattr(args, "_run", None) is None:
+        parser.print_usage(sys.stderr)
+        print("flexarm: error: a command is required", file=sys.stderr)
+        return 2
+    debug = bool(getattr(args, "debug", False))
+    try:
+        return int(args._run(args))
+    except (
+        ParameterError,
+        FileNotFoundError,
+        IsADirectoryError,
+        PermissionError,
+    ) as err:
+        status, err_ = 2, err
+    except OSError as err:
+        status, err_ = 2, err
+    except FlexarmError as err:  # SimulationError, ModalAnalysisError, ModelError
+        status, err_ = 1, err
+    if debug:
+        traceback.print_exception(err_, file=sys.stderr)
+    if isinstance(err_, FileNotFoundError):
+        message = f"file not found: {err_.filename or _one_line(err_)}"
+    elif isinstance(err_, OSError) and err_.filename:
+        message = f"cannot read {err_.filename}: {err_.strerror or _one_line(err_)}"
+    else:
+        message = _one_line(err_)
+    print(f"flexarm: error: {message}", file=sys.stderr)
+    return status

@@ -1,0 +1,237 @@
+"""Link natural frequencies and mode shapes of an arm file: `flexarm modes`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+from flexarm.description import ArmDescription
+from flexarm.description import _validate as v
+from flexarm.exceptions import ParameterError
+from flexarm.modal.link_modes import LinkModes
+
+__all__ = ["add_args", "modes_report", "run"]
+
+#: Frequencies below this [Hz] are reported as exactly 0 (mechanism modes).
+_ZERO_HZ = 1e-6
+
+
+def add_args(parser: argparse.ArgumentParser) -> None:
+    """Register the ``flexarm modes`` arguments on ``parser``."""
+    parser.add_argument("arm", metavar="ARM.toml", help="arm file (TOML)")
+    parser.add_argument(
+        "--stiffness",
+        metavar="S",
+        help="coupling stiffness of every joint [N m/rad]: a number >= 0, 0 = hinge, "
+        "inf = clamped (overrides the file)",
+    )
+    parser.add_argument(
+        "--modes",
+        metavar="K",
+        help="assumed modes per link, 1..30 (overrides the file)",
+    )
+    parser.add_argument(
+        "--theta-ref",
+        metavar="A,B,...",
+        help="reference joint angles for the tip loads [rad], one per link "
+        "(default: fully stretched)",
+    )
+    parser.add_argument(
+        "--no-coupling",
+        action="store_true",
+        help="leave out the tip first-moment term MD (as De Luca & Siciliano 1991 do)",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument(
+        "--plot", metavar="FILE.png", help="draw the mode shapes to this file"
+    )
+    parser.add_argument(
+        "--whole-arm",
+        action="store_true",
+        help="also the natural frequencies of the assembled arm (undamped, at "
+        "theta_ref)",
+    )
+    parser.add_argument(
+        "--shafts",
+        choices=("free", "held"),
+        default=None,
+        help="with --whole-arm: actuator shafts free (u = 0) or held; default held",
+    )
+
+
+def _parse_stiffness(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError as err:
+        raise ParameterError(
+            f"`--stiffness` must be a number in [0, inf] N m/rad (or inf); got {text!r}"
+        ) from err
+    return v.stiffness("--stiffness", value)
+
+
+def _parse_modes(text: str) -> int:
+    try:
+        value = float(text)
+    except ValueError as err:
+        raise ParameterError(
+            f"`--modes` must be an integer in [1, 30]; got {text!r}"
+        ) from err
+    return v.mode_count("--modes", value)
+
+
+def _parse_theta(text: str, n: int) -> list[float]:
+    parts = [p for p in text.replace(",", " ").split() if p]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError as err:
+        raise ParameterError(
+            f"`--theta-ref` must be {n} comma-separated angles [rad]; got {text!r}"
+        ) from err
+    if len(values) != n or not all(math.isfinite(x) for x in values):
+        raise ParameterError(
+            f"`--theta-ref` must be {n} finite angles [rad], comma-separated; "
+            f"got {text!r}"
+        )
+    return values
+
+
+def _json_float(x: float) -> float | str:
+    return "inf" if math.isinf(x) else float(x)
+
+
+def modes_report(
+    arm: ArmDescription, link_modes: Sequence[LinkModes]
+) -> dict[str, Any]:
+    """The JSON-ready report of ``flexarm modes --json``.
+
+    Parameters
+    ----------
+    arm : ArmDescription
+        The arm analysed.
+    link_modes : sequence of LinkModes
+        Its link modes, link 1 first.
+
+    Returns
+    -------
+    dict
+        ``{"arm": name, "links": [{"index", "stiffness", "tip_mass", "tip_inertia",
+        "tip_coupling", "frequencies_hz", "beta_l"}, ...]}``; ``index`` is 1-based,
+        ``stiffness`` [N m/rad] is the string ``"inf"`` when clamped, tip values in kg,
+        kg m^2, kg m.
+    """
+    links = []
+    for i, lm in enumerate(link_modes):
+        links.append(
+            {
+                "index": i + 1,
+                "stiffness": _json_float(lm.stiffness),
+                "tip_mass": float(lm.tip.mass),
+                "tip_inertia": float(lm.tip.inertia),
+                "tip_coupling": float(lm.tip.coupling),
+                "frequencies_hz": [float(f) for f in lm.frequencies_hz],
+                "beta_l": [float(b) for b in lm.beta_l],
+            }
+        )
+    return {"arm": arm.name, "links": links}
+
+
+def _whole_arm(
+    arm: ArmDescription,
+    link_modes: Sequence[LinkModes],
+    shafts: str,
+    theta_ref: list[float] | None,
+) -> dict[str, Any]:
+    import numpy as np
+
+    from flexarm.analysis.whole_arm import whole_arm_modes
+    from flexarm.dynamics.assemble import assemble_model
+
+    model = assemble_model(arm, tuple(link_modes), damping="none")
+    q0 = None
+    if theta_ref is not None:
+        q0 = np.zeros(model.n_q)
+        q0[: arm.n_links] = theta_ref
+    result = whole_arm_modes(model, shafts=shafts, q0=q0)
+    freqs = np.sort(np.asarray(result.frequencies_hz, dtype=float))
+    out = [0.0 if abs(f) < _ZERO_HZ else float(f) for f in freqs]
+    return {"shafts": shafts, "frequencies_hz": out}
+
+
+def _format_table(
+    arm: ArmDescription, report: dict[str, Any], coupling: bool, theta: str
+) -> str:
+    lines = [
+        f"{arm.name}",
+        f"link modes (MODEL.md §2): tip coupling MD {'on' if coupling else 'off'}, "
+        f"reference configuration {theta}",
+        "",
+        f"{'link':>4} {'sigma [N m/rad]':>15} {'M_L [kg]':>10} {'J_L [kg m^2]':>13} "
+        f"{'MD [kg m]':>10} {'mode':>5} {'beta*l [-]':>11} {'f [Hz]':>11}",
+    ]
+    for link in report["links"]:
+        sigma = link["stiffness"]
+        s_text = "inf" if sigma == "inf" else f"{sigma:g}"
+        for k, (b, f) in enumerate(
+            zip(link["beta_l"], link["frequencies_hz"], strict=True)
+        ):
+            head = (
+                f"{link['index']:>4} {s_text:>15} {link['tip_mass']:>10.5g} "
+                f"{link['tip_inertia']:>13.5g} {link['tip_coupling']:>10.5g}"
+                if k == 0
+                else " " * 56
+            )
+            lines.append(f"{head} {k + 1:>5} {b:>11.6f} {f:>11.4f}")
+    whole = report.get("whole_arm")
+    if whole is not None:
+        lines += [
+            "",
+            f"whole arm, shafts {whole['shafts']} (undamped, linearised at the "
+            "reference configuration):",
+            "  f [Hz]: " + ", ".join(f"{f:.4f}" for f in whole["frequencies_hz"]),
+        ]
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Execute ``flexarm modes``; return the exit status."""
+    from flexarm.io.arm_file import load_arm
+
+    if args.shafts is not None and not args.whole_arm:
+        raise ParameterError("`--shafts` needs `--whole-arm`")
+    arm = load_arm(args.arm)
+    if args.stiffness is not None:
+        arm = arm.with_stiffness(_parse_stiffness(args.stiffness))
+    if args.modes is not None:
+        arm = arm.with_modes(_parse_modes(args.modes))
+    theta = (
+        None if args.theta_ref is None else _parse_theta(args.theta_ref, arm.n_links)
+    )
+    coupling = not args.no_coupling
+
+    from flexarm.modal.analysis import modal_analysis
+
+    link_modes = modal_analysis(arm, theta_ref=theta, coupling=coupling)
+    report = modes_report(arm, link_modes)
+    if args.whole_arm:
+        report["whole_arm"] = _whole_arm(arm, link_modes, args.shafts or "held", theta)
+    if args.plot:
+        from flexarm.plotting.modes import plot_mode_shapes
+
+        fig = plot_mode_shapes(link_modes, title=arm.name)
+        fig.savefig(args.plot, dpi=120)
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+
+    if args.json:
+        sys.stdout.write(json.dumps(report, allow_nan=False) + "\n")
+    else:
+        theta_text = "fully stretched" if theta is None else f"theta_ref = {theta} rad"
+        print(_format_table(arm, report, coupling, theta_text))
+        if args.plot:
+            print(f"mode shapes written to {args.plot}")
+    return 0
