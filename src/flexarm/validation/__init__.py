@@ -1,5 +1,12 @@
 """Finite-element reference models and the validation study of the assumed modes."""
 
+from flexarm.validation.arm_fe import (
+    ArmFEModel,
+    ArmFEModes,
+    arm_fe_model,
+    arm_frequencies_fe_converged,
+    arm_modes_fe,
+)
 from flexarm.validation.beam_fe import (
     MeshConvergence,
     beam_matrices,
@@ -13,7 +20,12 @@ from flexarm.validation.beam_fe import (
 )
 
 __all__ = [
+    "ArmFEModel",
+    "ArmFEModes",
     "MeshConvergence",
+    "arm_fe_model",
+    "arm_frequencies_fe_converged",
+    "arm_modes_fe",
     "beam_matrices",
     "hermite_mass_matrix",
     "hermite_stiffness_matrix",
