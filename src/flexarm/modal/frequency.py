@@ -1,0 +1,718 @@
+"""Dimensionless frequency equation of one link, Wittrick–Williams root count, roots.
+
+Nondimensional beam (``EI = rho = l = 1``, ``xi = x / l``): ``phi'''' = Omega^4 phi``
+on ``[0, 1]`` with ``Omega = beta l`` and the boundary conditions of MODEL.md §2,
+
+    phi(0) = 0,                      phi''(0) = s phi'(0),
+    phi''(1) = Omega^4 (j phi'(1) + c phi(1)),
+    phi'''(1) = -Omega^4 (mu phi(1) + c phi'(1)),
+
+where ``s = sigma l / EI``, ``mu = M_L / (rho l)``, ``j = J_L / (rho l^3)`` and
+``c = MD / (rho l^2)``. Dimensional frequencies are
+``w = (Omega / l)^2 sqrt(EI / rho)``.
+
+Two bases are used.  For ``Omega >= 1`` the bounded basis of
+:mod:`flexarm.modal.link_modes`, ``[cos u, sin u, exp(-u), exp(u - Omega)]`` with
+``u = Omega xi``, keeps full precision for high modes.  For ``Omega < 1`` that basis
+degenerates (its four functions tend to the same constant), so the Krylov–Duncan
+functions ``[S(u), T(u)/Omega, U(u)/Omega^2, V(u)/Omega^3]`` (which tend to
+``1, xi, xi^2/2, xi^3/6``) are used, evaluated by their power series.
+
+The number of roots below a trial ``Omega`` is counted exactly with the
+Wittrick–Williams algorithm: ``J0`` (clamped–clamped roots of the bare beam below
+``Omega``) plus the number of negative eigenvalues of the dynamic stiffness of the
+restrained link (spring at the base, rigid tip body), minus one at ``s = 0`` for the
+rigid rotation at ``Omega = 0`` (which MODEL.md §2 excludes from the modes).  Roots are
+bracketed by bisection on that count until each interval holds exactly one, then
+polished with Brent's method on the (pole-free) boundary determinant.
+
+References
+----------
+MODEL.md §2; the paper's frequency equation (13)–(15) (see
+:mod:`flexarm.modal.closed_form`).  W. H. Wittrick and F. W. Williams, "A general
+algorithm for computing natural frequencies of elastic structures", Q. J. Mech. Appl.
+Math. 24 (1971) 263–284.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from scipy.optimize import brentq
+
+from flexarm._typing import FloatArray
+from flexarm.exceptions import ModalAnalysisError, ParameterError
+
+__all__ = [
+    "MAX_MODES",
+    "boundary_matrix",
+    "count_roots_below",
+    "frequency_determinant",
+    "solve_frequency_equation",
+    "validate_dimensionless",
+]
+
+#: Largest number of modes :func:`solve_frequency_equation` returns.
+MAX_MODES = 30
+#: Below this ``Omega`` the Krylov–Duncan basis is used.
+_SMALL = 1.0
+_HALF_PI = 0.5 * math.pi
+_KRYLOV_TERMS = 9
+_POLE = -1000
+
+
+# --------------------------------------------------------------------- validation
+def _number(name: str, value: object) -> float:
+    if isinstance(value, bool):
+        raise ParameterError(f"`{name}` must be a number; got {value!r}")
+    try:
+        out = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError) as err:
+        raise ParameterError(f"`{name}` must be a number; got {value!r}") from err
+    if math.isnan(out):
+        raise ParameterError(f"`{name}` must not be NaN")
+    return out
+
+
+def validate_dimensionless(
+    s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0
+) -> tuple[float, float, float, float]:
+    """Check and coerce the dimensionless groups of MODEL.md §2.
+
+    Parameters
+    ----------
+    s : float
+        Coupling stiffness ``sigma l / EI`` [-] in ``[0, inf]`` (``inf`` = clamped).
+    mu, j : float
+        Tip mass ``M_L / (rho l)`` and tip inertia ``J_L / (rho l^3)`` [-];
+        finite, >= 0.
+    c : float
+        Tip first moment ``MD / (rho l^2)`` [-], finite, with ``mu j >= c^2``.
+
+    Returns
+    -------
+    tuple of float
+        ``(s, mu, j, c)`` as floats.
+
+    Raises
+    ------
+    ParameterError
+        NaN, out-of-range values, or a tip body with ``mu j < c^2``.
+    """
+    s = _number("s", s)
+    if not s >= 0.0:
+        raise ParameterError(f"`s` must be in [0, inf]; got {s:g}")
+    mu = _number("mu", mu)
+    j = _number("j", j)
+    c = _number("c", c)
+    for name, val in (("mu", mu), ("j", j)):
+        if not 0.0 <= val < math.inf:
+            raise ParameterError(f"`{name}` must be finite and >= 0; got {val:g}")
+    if not math.isfinite(c):
+        raise ParameterError(f"`c` must be finite; got {c:g}")
+    if c * c > mu * j * (1.0 + 1e-12):
+        raise ParameterError(
+            f"`c` must satisfy c^2 <= mu j (a physical tip body); got c={c:g}, "
+            f"mu j={mu * j:g}"
+        )
+    return s, mu, j, c
+
+
+# ------------------------------------------------------------------------- bases
+def _stable_values(omega: float) -> tuple[list[list[float]], list[list[float]]]:
+    """u-derivatives psi_k (k = 0..3) of the bounded basis at xi = 0 and xi = 1."""
+    e = math.exp(-omega)
+    at0 = [
+        [1.0, 0.0, 1.0, e],
+        [0.0, 1.0, -1.0, e],
+        [-1.0, 0.0, 1.0, e],
+        [0.0, -1.0, -1.0, e],
+    ]
+    at1 = []
+    for k in range(4):
+        a = omega + k * _HALF_PI
+        at1.append([math.cos(a), math.sin(a), e if k % 2 == 0 else -e, 1.0])
+    return at0, at1
+
+
+def _krylov_at_one(omega: float) -> tuple[float, float, float, float]:
+    """``S(W), T(W)/W, U(W)/W^2, V(W)/W^3`` by their power series (W < ~2)."""
+    w4 = omega**4
+    f = [0.0, 0.0, 0.0, 0.0]
+    for i in range(4):
+        term = 1.0 / math.factorial(i)
+        total = term
+        for k in range(1, _KRYLOV_TERMS):
+            n = 4 * k + i
+            term *= w4 / ((n - 3) * (n - 2) * (n - 1) * n)
+            total += term
+        f[i] = total
+    return f[0], f[1], f[2], f[3]
+
+
+def _krylov_values(omega: float) -> tuple[list[list[float]], list[list[float]]]:
+    """xi-derivatives (k = 0..3) of the Krylov–Duncan basis at xi = 0 and xi = 1."""
+    w4 = omega**4
+    f0, f1, f2, f3 = _krylov_at_one(omega)
+    at0 = [[1.0 if i == k else 0.0 for i in range(4)] for k in range(4)]
+    at1 = [
+        [f0, f1, f2, f3],
+        [w4 * f3, f0, f1, f2],
+        [w4 * f2, w4 * f3, f0, f1],
+        [w4 * f1, w4 * f2, w4 * f3, f0],
+    ]
+    return at0, at1
+
+
+def _rows(
+    omega: float, s: float, mu: float, j: float, c: float, small: bool
+) -> list[list[float]]:
+    """The four boundary conditions as rows acting on the basis coefficients."""
+    if small:
+        at0, at1 = _krylov_values(omega)
+        # in xi-derivatives: phi''(0) - s phi'(0) = 0, tip rows with Omega^4
+        w4 = omega**4
+        a = 1.0 / (1.0 + s) if math.isfinite(s) else 0.0
+        t2, t0 = w4 * j, w4 * c
+        t3 = w4 * mu
+        sc2 = 1.0 / (1.0 + t2 + abs(t0))
+        sc3 = 1.0 / (1.0 + t3 + abs(t0))
+        r2 = [sc2 * (at1[2][i] - t2 * at1[1][i] - t0 * at1[0][i]) for i in range(4)]
+        r3 = [sc3 * (at1[3][i] + t3 * at1[0][i] + t0 * at1[1][i]) for i in range(4)]
+    else:
+        at0, at1 = _stable_values(omega)
+        # in u-derivatives psi_k = phi^(k) / Omega^k (module docstring)
+        a = omega / (omega + s) if math.isfinite(s) else 0.0
+        t2, t0 = omega**3 * j, omega**2 * c
+        t3 = omega * mu
+        sc2 = 1.0 / (1.0 + t2 + abs(t0))
+        sc3 = 1.0 / (1.0 + t3 + abs(t0))
+        r2 = [sc2 * (at1[2][i] - t2 * at1[1][i] - t0 * at1[0][i]) for i in range(4)]
+        r3 = [sc3 * (at1[3][i] + t3 * at1[0][i] + t0 * at1[1][i]) for i in range(4)]
+    r1 = [a * at0[2][i] - (1.0 - a) * at0[1][i] for i in range(4)]
+    return [list(at0[0]), r1, r2, r3]
+
+
+def _det4(m: list[list[float]]) -> float:
+    """Determinant of a 4x4 by Gaussian elimination with partial pivoting."""
+    a = [row[:] for row in m]
+    det = 1.0
+    for k in range(4):
+        p = max(range(k, 4), key=lambda r: abs(a[r][k]))
+        if a[p][k] == 0.0:
+            return 0.0
+        if p != k:
+            a[k], a[p] = a[p], a[k]
+            det = -det
+        piv = a[k][k]
+        det *= piv
+        for r in range(k + 1, 4):
+            f = a[r][k] / piv
+            if f != 0.0:
+                ar, ak = a[r], a[k]
+                for col in range(k + 1, 4):
+                    ar[col] -= f * ak[col]
+    return det
+
+
+def boundary_matrix(
+    omega: float, s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0
+) -> FloatArray:
+    """The 4x4 boundary-condition matrix in the bounded basis of ``LinkModes``.
+
+    Rows (scaled to O(1) by positive factors): ``psi0(0)``,
+    ``a psi2(0) - (1 - a) psi1(0)`` with ``a = Omega / (Omega + s)``,
+    ``psi2(1) - Omega^3 j psi1(1) - Omega^2 c psi0(1)`` and
+    ``psi3(1) + Omega mu psi0(1) + Omega^2 c psi1(1)``, ``psi_k`` being the k-th
+    ``u``-derivative of ``phi``. Its null vector at a root gives the coefficients of
+    the mode in the basis ``[cos u, sin u, exp(-u), exp(u - Omega)]``.
+
+    Parameters
+    ----------
+    omega : float
+        ``Omega = beta l`` [-], > 0.
+    s, mu, j, c : float
+        Dimensionless groups (:func:`validate_dimensionless`).
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+    """
+    return np.array(_rows(float(omega), s, mu, j, c, small=False))
+
+
+def frequency_determinant(
+    omega: float, s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0
+) -> float:
+    """Smooth, pole-free frequency function: ``det`` of :func:`boundary_matrix`.
+
+    Its zeros for ``Omega > 0`` are exactly the natural frequencies ``Omega = beta l``
+    (MODEL.md §2). Both limits ``s = 0`` and ``s = inf`` are exact. The value is
+    bounded for all ``Omega`` (no ``cosh`` growth); it tends to zero as
+    ``Omega -> 0`` where the basis degenerates, so use it for ``Omega >~ 0.5``.
+
+    Parameters
+    ----------
+    omega : float
+        ``Omega = beta l`` [-], > 0.
+    s, mu, j, c : float
+        Dimensionless groups (:func:`validate_dimensionless`).
+
+    Returns
+    -------
+    float
+    """
+    s, mu, j, c = validate_dimensionless(s, mu, j, c)
+    return _det4(_rows(float(omega), s, mu, j, c, small=False))
+
+
+# ------------------------------------------------------------ Wittrick–Williams
+@numba.njit(cache=True)
+def _inertia2(a: float, b: float, e: float) -> int:  # pragma: no cover - compiled
+    det = a * e - b * b
+    if det < 0.0:
+        return 1
+    if det > 0.0:
+        return 2 if a + e < 0.0 else 0
+    return 1 if a + e < 0.0 else 0
+
+
+@numba.njit(cache=True)
+def _count_small(
+    omega: float, s: float, mu: float, j: float, c: float
+) -> int:  # pragma: no cover - compiled
+    """Wittrick–Williams count for ``Omega < 1`` (Krylov–Duncan basis, ``F A^-1``)."""
+    w4 = omega**4
+    f = np.empty(4)
+    for i in range(4):
+        term = 1.0
+        for m in range(2, i + 1):
+            term /= m
+        total = term
+        for k in range(1, _KRYLOV_TERMS):
+            nn = 4 * k + i
+            term *= w4 / ((nn - 3) * (nn - 2) * (nn - 1) * nn)
+            total += term
+        f[i] = total
+    # nodal displacements (v0, theta0, vL, thetaL) of the four functions, then invert
+    a = np.zeros((4, 8))
+    a[0, 0] = 1.0
+    a[1, 1] = 1.0
+    a[2, 0], a[2, 1], a[2, 2], a[2, 3] = f[0], f[1], f[2], f[3]
+    a[3, 0], a[3, 1], a[3, 2], a[3, 3] = w4 * f[3], f[0], f[1], f[2]
+    for r in range(4):
+        a[r, 4 + r] = 1.0
+    for k in range(4):
+        p = k
+        for r in range(k + 1, 4):
+            if abs(a[r, k]) > abs(a[p, k]):
+                p = r
+        if a[p, k] == 0.0:
+            return _POLE
+        for col in range(8):
+            tmp = a[k, col]
+            a[k, col] = a[p, col]
+            a[p, col] = tmp
+        piv = a[k, k]
+        for col in range(8):
+            a[k, col] /= piv
+        for r in range(4):
+            if r != k:
+                fac = a[r, k]
+                for col in range(8):
+                    a[r, col] -= fac * a[k, col]
+    # nodal forces: phi3(0), -phi2(0), -phi3(1), phi2(1)
+    g = np.zeros((4, 4))
+    g[0, 3] = 1.0
+    g[1, 2] = -1.0
+    g[2, 0], g[2, 1], g[2, 2], g[2, 3] = -w4 * f[1], -w4 * f[2], -w4 * f[3], -f[0]
+    g[3, 0], g[3, 1], g[3, 2], g[3, 3] = w4 * f[2], w4 * f[3], f[0], f[1]
+    kel = np.zeros((4, 4))
+    for r in range(4):
+        for q in range(4):
+            acc = 0.0
+            for m in range(4):
+                acc += g[r, m] * a[m, 4 + q]
+            kel[r, q] = acc
+    k_tt = kel[1, 1]
+    k_tv = 0.5 * (kel[1, 2] + kel[2, 1])
+    k_tT = 0.5 * (kel[1, 3] + kel[3, 1])
+    k_vv = kel[2, 2] - w4 * mu
+    k_vT = 0.5 * (kel[2, 3] + kel[3, 2]) - w4 * c
+    k_TT = kel[3, 3] - w4 * j
+    if math.isinf(s):
+        neg = _inertia2(k_vv, k_vT, k_TT)
+    else:
+        neg = _inertia3(k_tt + s, k_tv, k_tT, k_vv, k_vT, k_TT)
+    n = neg  # J0 = 0 below pi
+    if s == 0.0:
+        n -= 1
+    return n
+
+
+@numba.njit(cache=True)
+def _inertia3(
+    d00: float, d01: float, d02: float, d11: float, d12: float, d22: float
+) -> int:  # pragma: no cover - compiled
+    """Negative eigenvalues of a symmetric 3x3 (Bunch–Parlett pivoting)."""
+    d = np.empty((3, 3))
+    d[0, 0] = d00
+    d[0, 1] = d[1, 0] = d01
+    d[0, 2] = d[2, 0] = d02
+    d[1, 1] = d11
+    d[1, 2] = d[2, 1] = d12
+    d[2, 2] = d22
+    alpha = (1.0 + math.sqrt(17.0)) / 8.0
+    kk = 0
+    for m in range(1, 3):
+        if abs(d[m, m]) > abs(d[kk, kk]):
+            kk = m
+    p, q = 0, 1
+    omax = abs(d[0, 1])
+    if abs(d[0, 2]) > omax:
+        p, q, omax = 0, 2, abs(d[0, 2])
+    if abs(d[1, 2]) > omax:
+        p, q, omax = 1, 2, abs(d[1, 2])
+    if abs(d[kk, kk]) >= alpha * omax:
+        if d[kk, kk] == 0.0:
+            return 0
+        r0 = 0 if kk != 0 else 1
+        r1 = 2 if kk != 2 else 1
+        piv = d[kk, kk]
+        a = d[r0, r0] - d[r0, kk] * d[kk, r0] / piv
+        b = d[r0, r1] - d[r0, kk] * d[kk, r1] / piv
+        f = d[r1, r1] - d[r1, kk] * d[kk, r1] / piv
+        return (1 if piv < 0.0 else 0) + _inertia2(a, b, f)
+    r = 3 - p - q
+    a, b, f = d[p, p], d[p, q], d[q, q]
+    det = a * f - b * b
+    x, y = d[p, r], d[q, r]
+    quad = (f * x * x - 2.0 * b * x * y + a * y * y) / det
+    return 1 + (1 if d[r, r] - quad < 0.0 else 0)
+
+
+@numba.njit(cache=True)
+def _count_large(
+    omega: float, s: float, mu: float, j: float, c: float
+) -> int:  # pragma: no cover - compiled
+    """Wittrick–Williams count for ``Omega >= 1``; ``_POLE`` if exactly at a pole.
+
+    The dynamic stiffness on (theta0, vL, thetaL) is taken in congruent form:
+    rotations scaled by ``1/Omega``, the matrix by ``1/Omega^3`` (inertia unchanged).
+    The beam part is the classical dynamic stiffness with numerator and denominator
+    divided by ``cosh Omega``, so only ``cos, sin, tanh, sech`` appear.
+    """
+    cw = math.cos(omega)
+    sw = math.sin(omega)
+    e = math.exp(-omega)
+    th = (1.0 - e * e) / (1.0 + e * e)
+    sh = 2.0 * e / (1.0 + e * e)
+    den = sh - cw  # (1 - cos cosh) / cosh: its sign also gives J0
+    if den == 0.0:
+        return _POLE
+    i = math.floor(omega / math.pi)
+    sg = 1 if den > 0.0 else -1
+    par = 1 if i % 2 == 0 else -1
+    j0 = 0 if i == 0 else i - (1 - par * sg) // 2
+    k_tt = (sw - cw * th) / den
+    k_tv = -(1.0 - cw * sh) / den
+    k_tT = (th - sw * sh) / den
+    k_vv = (cw * th + sw) / den - omega * mu
+    k_vT = -sw * th / den - omega * omega * c
+    k_TT = k_tt - omega**3 * j
+    if math.isinf(s):
+        neg = _inertia2(k_vv, k_vT, k_TT)
+    else:
+        neg = _inertia3(k_tt + s / omega, k_tv, k_tT, k_vv, k_vT, k_TT)
+    n = j0 + neg
+    if s == 0.0:
+        n -= 1
+    return n
+
+
+@numba.njit(cache=True)
+def _fast_function(
+    omega: float, s: float, mu: float, j: float, c: float
+) -> float:  # pragma: no cover - compiled
+    """The frequency function for ``Omega >= 1``, scaled so that it stays bounded.
+
+    ``det`` of the four boundary conditions in the classical basis is
+    ``-2 Omega^6 (s Delta_1 + Delta_2)`` (nondimensional (14)-(15), MODEL.md erratum);
+    here ``Delta_1 / cosh`` and ``Delta_2 / (Omega cosh)`` are combined with weights
+    ``s / (s + Omega)`` and ``Omega / (s + Omega)`` and divided by a positive scale,
+    which changes neither the roots nor their sign changes.
+    """
+    cw = math.cos(omega)
+    sw = math.sin(omega)
+    e = math.exp(-omega)
+    th = (1.0 - e * e) / (1.0 + e * e)
+    sh = 2.0 * e / (1.0 + e * e)
+    w2 = omega * omega
+    w3 = w2 * omega
+    w4 = w2 * w2
+    q = (mu * j - c * c) * w4
+    d1 = (
+        sh
+        + cw
+        - mu * omega * (sw - cw * th)
+        - j * w3 * (sw + cw * th)
+        + q * (sh - cw)
+        - 2.0 * c * w2 * sw * th
+    )
+    d2 = (
+        cw * th
+        - sw
+        - 2.0 * mu * omega * sw * th
+        - 2.0 * j * w3 * cw
+        + q * (sw - cw * th)
+        - 2.0 * c * w2 * (cw * th + sw)
+    )
+    a = 1.0 if math.isinf(s) else s / (s + omega)
+    scale = (1.0 + omega * mu + w2 * abs(c)) * (1.0 + w3 * j + w2 * abs(c))
+    return (a * d1 + (1.0 - a) * d2) / scale
+
+
+@numba.njit(cache=True)
+def _illinois(
+    lo: float,
+    hi: float,
+    flo: float,
+    fhi: float,
+    s: float,
+    mu: float,
+    j: float,
+    c: float,
+) -> float:  # pragma: no cover - compiled
+    """Root of ``_fast_function`` in [lo, hi] given a sign change.
+
+    Illinois regula falsi, with a bisection step whenever the bracket has not halved
+    over the last three steps; stops at a bracket of a few ulps.
+    """
+    a, b, fa, fb = lo, hi, flo, fhi
+    side = 0
+    last = b - a
+    for it in range(300):
+        width = b - a
+        if width <= 4.0 * 2.220446049250313e-16 * abs(b):
+            break
+        if it % 3 == 0:
+            if width > 0.5 * last:
+                x = 0.5 * (a + b)
+            else:
+                x = (a * fb - b * fa) / (fb - fa)
+            last = width
+        else:
+            x = (a * fb - b * fa) / (fb - fa)
+        if not (a < x < b):
+            x = 0.5 * (a + b)
+            if not (a < x < b):
+                break
+        fx = _fast_function(x, s, mu, j, c)
+        if fx == 0.0:
+            return x
+        if (fx < 0.0) == (fa < 0.0):
+            a, fa = x, fx
+            if side == -1:
+                fb *= 0.5
+            side = -1
+        else:
+            b, fb = x, fx
+            if side == 1:
+                fa *= 0.5
+            side = 1
+    return a if abs(fa) < abs(fb) else b
+
+
+def _count(omega: float, s: float, mu: float, j: float, c: float) -> int:
+    """Wittrick–Williams count of roots below ``omega`` (rigid rotation excluded)."""
+    for _ in range(4):
+        if omega >= _SMALL:
+            n = int(_count_large(omega, s, mu, j, c))
+            if n != _POLE:
+                return n
+        else:
+            n = int(_count_small(omega, s, mu, j, c))
+            if n != _POLE:
+                return n
+        # exactly at a clamped-clamped root (a pole): step off it
+        omega = math.nextafter(omega, math.inf)
+    raise ModalAnalysisError(  # pragma: no cover - four singular floats in a row
+        f"dynamic stiffness singular at Omega={omega!r}"
+    )
+
+
+def count_roots_below(
+    omega: float, s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0
+) -> int:
+    """Number of natural frequencies ``Omega_k < omega`` (Wittrick–Williams).
+
+    Parameters
+    ----------
+    omega : float
+        Trial ``Omega = beta l`` [-], > 0.
+    s, mu, j, c : float
+        Dimensionless groups (:func:`validate_dimensionless`).
+
+    Returns
+    -------
+    int
+        The count, rigid rotation at ``s = 0`` excluded. It is exact except within
+        round-off of a root.
+
+    Raises
+    ------
+    ParameterError
+        Bad groups or ``omega`` not positive and finite.
+    """
+    s, mu, j, c = validate_dimensionless(s, mu, j, c)
+    omega = _number("omega", omega)
+    if not 0.0 < omega < math.inf:
+        raise ParameterError(f"`omega` must be positive and finite; got {omega:g}")
+    return _count(omega, s, mu, j, c)
+
+
+# ----------------------------------------------------------------------- roots
+def _polish(lo: float, hi: float, s: float, mu: float, j: float, c: float) -> float:
+    """The single root in (lo, hi]: regula falsi on the frequency function.
+
+    Falls back to bisection on the count if the function shows no sign change.
+    """
+    if hi <= _SMALL:
+
+        def f(w: float) -> float:
+            return _det4(_rows(w, s, mu, j, c, small=True))
+
+    else:
+
+        def f(w: float) -> float:
+            return float(_fast_function(w, s, mu, j, c))
+
+    flo, fhi = f(lo), f(hi)
+    if flo == 0.0:
+        return lo
+    if fhi == 0.0:
+        return hi
+    if (flo < 0.0) != (fhi < 0.0):
+        if hi > _SMALL:
+            return float(_illinois(lo, hi, flo, fhi, s, mu, j, c))
+        return float(brentq(f, lo, hi, xtol=1e-300, rtol=4.0 * np.finfo(float).eps))
+    # no sign change (a root of even order in the determinant): bisect on the count
+    k = _count(lo, s, mu, j, c)
+    for _ in range(2200):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        if _count(mid, s, mu, j, c) > k:
+            hi = mid
+        else:
+            lo = mid
+    return 0.5 * (lo + hi)
+
+
+def solve_frequency_equation(
+    n_modes: int, s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0
+) -> FloatArray:
+    """The first ``n_modes`` roots ``Omega_k = beta_k l`` of the frequency equation.
+
+    None is missed and none is spurious: every root is isolated by bisection on the
+    Wittrick–Williams count (:func:`count_roots_below`) before it is polished, however
+    close two roots lie. At ``s = 0`` the rigid rotation (``Omega = 0``) is left out.
+
+    Parameters
+    ----------
+    n_modes : int
+        Number of roots, 1..30.
+    s : float
+        ``sigma l / EI`` [-] in ``[0, inf]``; ``0`` hinge, ``inf`` clamp (both exact).
+    mu, j, c : float
+        ``M_L / (rho l)``, ``J_L / (rho l^3)``, ``MD / (rho l^2)`` [-] (MODEL.md §2).
+
+    Returns
+    -------
+    ndarray, shape (n_modes,)
+        Ascending ``Omega_k`` [-]; ``w_k = (Omega_k / l)^2 sqrt(EI / rho)``.
+
+    Raises
+    ------
+    ParameterError
+        Bad ``n_modes`` or groups.
+    ModalAnalysisError
+        The roots could not be isolated (not expected for valid input).
+
+    Examples
+    --------
+    >>> from flexarm.modal.frequency import solve_frequency_equation
+    >>> [round(w, 6) for w in solve_frequency_equation(3, float("inf"))]
+    [1.875104, 4.694091, 7.854757]
+    """
+    if (
+        isinstance(n_modes, bool)
+        or not isinstance(n_modes, int | np.integer)
+        or not 1 <= n_modes <= MAX_MODES
+    ):
+        raise ParameterError(
+            f"`n_modes` must be an integer in [1, {MAX_MODES}]; got {n_modes!r}"
+        )
+    n = int(n_modes)
+    s, mu, j, c = validate_dimensionless(s, mu, j, c)
+
+    def count(w: float) -> int:
+        return _count(w, s, mu, j, c)
+
+    # coarse points: multiples of pi until n roots lie below the last one
+    points = [0.0]
+    counts = [0]
+    k = 1
+    while counts[-1] < n:
+        points.append(k * math.pi)
+        counts.append(count(k * math.pi))
+        k += 1
+        if k > 4 * MAX_MODES + 10:  # pragma: no cover - count >= J0 - 1 ~ k - 2
+            raise ModalAnalysisError(f"could not bracket {n} roots (s={s}, mu={mu})")
+    if counts[1] > 0:
+        # roots below pi: walk down pi/2, 1, 1/2, 1/4, ... until none lies below, so
+        # that no interval straddles the basis switch at Omega = 1
+        below: list[tuple[float, int]] = []
+        w = 0.5 * math.pi
+        for _ in range(2100):
+            below.append((w, count(w)))
+            if below[-1][1] == 0:
+                break
+            w = _SMALL if w > _SMALL else 0.5 * w
+        else:
+            raise ModalAnalysisError("could not isolate the lowest root from zero")
+        below.reverse()
+        points = [w for w, _ in below] + points[1:]
+        counts = [m for _, m in below] + counts[1:]
+
+    roots: list[float] = []
+    stack = [
+        (points[i], points[i + 1], counts[i], counts[i + 1])
+        for i in range(len(points) - 1)
+        if counts[i + 1] > counts[i] and counts[i] < n
+    ]
+    stack.reverse()
+    while stack:
+        lo, hi, clo, chi = stack.pop()
+        if chi - clo == 1:
+            roots.append(_polish(lo, hi, s, mu, j, c))
+            continue
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
+            # closer than one ulp: coincident to machine precision
+            roots.extend([mid] * (chi - clo))
+            continue
+        cm = count(mid)
+        cm = min(max(cm, clo), chi)
+        upper = (mid, hi, cm, chi) if chi > cm and cm < n else None
+        lower = (lo, mid, clo, cm) if cm > clo else None
+        if upper is not None:
+            stack.append(upper)
+        if lower is not None:
+            stack.append(lower)
+    out = np.sort(np.array(roots[:n] if len(roots) >= n else roots, dtype=float))
+    if out.shape[0] < n:
+        raise ModalAnalysisError(f"found {out.shape[0]} of {n} roots")
+    return out[:n]
