@@ -116,13 +116,13 @@ def smooth_link_modes(rng, length, rho, EI, sigma, n_modes) -> LinkModes:
     )
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def make_exact_modes():
     """Factory of exact link modes (see module docstring)."""
     return exact_link_modes
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def make_smooth_modes():
     """Factory of arbitrary smooth link modes (see module docstring)."""
     return smooth_link_modes
