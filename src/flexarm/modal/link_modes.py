@@ -41,7 +41,9 @@ class TipLoad:
     coupling: float = 0.0
 
 
-def gauss_legendre_nodes(length: float, omega_max: float) -> tuple[FloatArray, FloatArray]:
+def gauss_legendre_nodes(
+    length: float, omega_max: float
+) -> tuple[FloatArray, FloatArray]:
     """Composite Gauss–Legendre nodes and weights on [0, length].
 
     Panels are sized to the shortest wavelength (``omega_max = beta l`` of the

@@ -1,0 +1,316 @@
+"""Normalised link modes: ``link_modes`` for one link, ``modal_analysis`` for an arm.
+
+Each link's frequencies come from
+:func:`flexarm.modal.frequency.solve_frequency_equation` in dimensionless form;
+each mode is the null vector of the boundary conditions in the bounded basis of
+:class:`~flexarm.modal.link_modes.LinkModes`, normalised by (16) with the scale
+factor ``P`` (default ``P = m = rho l``), so that (17) gives ``P diag(w^2)``.
+
+Sign convention: every mode has ``phi(l) > 0``; a mode whose tip does not move
+(``|phi(l)|`` at round-off level) has ``phi'(l) > 0`` instead.
+
+References
+----------
+MODEL.md §2; the paper's (8)–(17).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from flexarm._typing import ArrayLike, FloatArray
+from flexarm.description import ArmDescription, FlexibleLink
+from flexarm.exceptions import ParameterError
+from flexarm.modal.frequency import (
+    MAX_MODES,
+    _rows,
+    solve_frequency_equation,
+    validate_dimensionless,
+)
+from flexarm.modal.link_modes import LinkModes, TipLoad
+
+__all__ = [
+    "dimensionless_groups",
+    "link_modes",
+    "modal_analysis",
+    "normalised_coefficients",
+]
+
+
+def _as_float(name: str, value: object) -> float:
+    if isinstance(value, bool):
+        raise ParameterError(f"`{name}` must be a number; got {value!r}")
+    try:
+        out = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError) as err:
+        raise ParameterError(f"`{name}` must be a number; got {value!r}") from err
+    if math.isnan(out):
+        raise ParameterError(f"`{name}` must not be NaN")
+    return out
+
+
+def dimensionless_groups(
+    link: FlexibleLink, stiffness: float, tip: TipLoad | None = None
+) -> tuple[float, float, float, float]:
+    """``(s, mu, j, c)`` of a link (MODEL.md §2).
+
+    Parameters
+    ----------
+    link : FlexibleLink
+        The link (``l`` [m], ``rho`` [kg/m], ``EI`` [N m^2]).
+    stiffness : float
+        Coupling stiffness ``sigma`` [N m/rad] in ``[0, inf]``.
+    tip : TipLoad, optional
+        ``M_L`` [kg], ``J_L`` [kg m^2], ``MD`` [kg m]; default none.
+
+    Returns
+    -------
+    tuple of float
+        ``s = sigma l / EI``, ``mu = M_L / (rho l)``, ``j = J_L / (rho l^3)``,
+        ``c = MD / (rho l^2)``, all [-].
+
+    Raises
+    ------
+    ParameterError
+        Stiffness outside ``[0, inf]``, negative or NaN tip values, ``M_L J_L < MD^2``.
+    """
+    if not isinstance(link, FlexibleLink):
+        raise ParameterError("`link` must be a FlexibleLink")
+    tip = TipLoad() if tip is None else tip
+    if not isinstance(tip, TipLoad):
+        raise ParameterError("`tip` must be a TipLoad")
+    sigma = _as_float("stiffness", stiffness)
+    if not sigma >= 0.0:
+        raise ParameterError(f"`stiffness` must be in [0, inf] N m/rad; got {sigma:g}")
+    m_l = _as_float("tip.mass", tip.mass)
+    j_l = _as_float("tip.inertia", tip.inertia)
+    md = _as_float("tip.coupling", tip.coupling)
+    for name, val in (("tip.mass", m_l), ("tip.inertia", j_l)):
+        if not 0.0 <= val < math.inf:
+            raise ParameterError(f"`{name}` must be finite and >= 0; got {val:g}")
+    if not math.isfinite(md):
+        raise ParameterError(f"`tip.coupling` must be finite; got {md:g}")
+    if md * md > m_l * j_l * (1.0 + 1e-12):
+        raise ParameterError(
+            "`tip.coupling` must satisfy MD^2 <= M_L J_L (a physical tip body); "
+            f"got MD={md:g}, M_L J_L={m_l * j_l:g}"
+        )
+    l, rho, ei = link.length, link.linear_density, link.flexural_rigidity
+    s = math.inf if math.isinf(sigma) else sigma * l / ei
+    mu = m_l / (rho * l)
+    j = j_l / (rho * l**3)
+    c = md / (rho * l**2)
+    if c * c > mu * j:  # round-off in the scaling of a body on the boundary
+        c = math.copysign(math.sqrt(mu * j), c)
+    return s, mu, j, c
+
+
+def _basis_gram(omega: float) -> FloatArray:
+    """``int_0^1 b_i b_k dxi`` of the bounded basis, in closed form, shape (4, 4)."""
+    e = math.exp(-omega)
+    cw, sw = math.cos(omega), math.sin(omega)
+    s2 = math.sin(2.0 * omega)
+    g = np.empty((4, 4))
+    g[0, 0] = 0.5 * omega + 0.25 * s2
+    g[1, 1] = 0.5 * omega - 0.25 * s2
+    g[0, 1] = 0.5 * sw * sw
+    g[0, 2] = 0.5 * (e * (sw - cw) + 1.0)
+    g[1, 2] = 0.5 * (1.0 - e * (sw + cw))
+    g[0, 3] = 0.5 * (cw + sw - e)
+    g[1, 3] = 0.5 * (sw - cw + e)
+    g[2, 2] = 0.5 * (1.0 - e * e)
+    g[2, 3] = omega * e
+    g[3, 3] = 0.5 * (1.0 - e * e)
+    for r in range(4):
+        for t in range(r):
+            g[r, t] = g[t, r]
+    return g / omega
+
+
+def _krylov_to_bounded(omega: float) -> FloatArray:
+    """Columns: bounded-basis coefficients of ``S, T/W, U/W^2, V/W^3`` (W = omega)."""
+    ew = 0.25 * math.exp(omega)
+    w1, w2, w3 = 1.0 / omega, 1.0 / omega**2, 1.0 / omega**3
+    return np.array(
+        [
+            [0.5, 0.0, -0.5 * w2, 0.0],
+            [0.0, 0.5 * w1, 0.0, -0.5 * w3],
+            [0.25, -0.25 * w1, 0.25 * w2, -0.25 * w3],
+            [ew, ew * w1, ew * w2, ew * w3],
+        ]
+    )
+
+
+def _null_vector(omega: float, s: float, mu: float, j: float, c: float) -> FloatArray:
+    """Unit-scale bounded-basis coefficients of the mode at root ``omega``."""
+    small = omega < 1.0
+    m = np.array(_rows(omega, s, mu, j, c, small))
+    v = np.linalg.svd(m)[2][-1]
+    if small:  # computed where the Krylov basis is well conditioned, then mapped
+        v = _krylov_to_bounded(omega) @ v
+    return v
+
+
+def normalised_coefficients(
+    beta_l: ArrayLike, s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0
+) -> FloatArray:
+    """Bounded-basis coefficients of the modes at roots ``beta_l``, normalised by (16).
+
+    Dimensionless normalisation: ``int_0^1 phi^2 dxi + mu phi(1)^2 + j phi'(1)^2 +
+    2 c phi(1) phi'(1) = 1`` (``xi = x / l``, primes in ``xi``). Multiply by
+    ``sqrt(P / (rho l))`` for the dimensional normalisation (16) with scale ``P``.
+
+    Parameters
+    ----------
+    beta_l : array_like, shape (m,)
+        Roots ``Omega_k`` of the frequency equation [-].
+    s, mu, j, c : float
+        Dimensionless groups (MODEL.md §2).
+
+    Returns
+    -------
+    ndarray, shape (m, 4)
+        Coefficients of ``[cos u, sin u, exp(-u), exp(u - Omega)]``, ``u = Omega xi``.
+    """
+    s, mu, j, c = validate_dimensionless(s, mu, j, c)
+    roots = np.atleast_1d(np.asarray(beta_l, dtype=float))
+    out = np.empty((roots.shape[0], 4))
+    for k, w in enumerate(roots):
+        v = _null_vector(float(w), s, mu, j, c)
+        e = math.exp(-w)
+        cw, sw = math.cos(w), math.sin(w)
+        tip = v[0] * cw + v[1] * sw + v[2] * e + v[3]
+        slope = w * (-v[0] * sw + v[1] * cw - v[2] * e + v[3])
+        gram = float(v @ _basis_gram(float(w)) @ v)
+        gram += mu * tip * tip + j * slope * slope + 2.0 * c * tip * slope
+        ref = abs(tip) if abs(tip) > 1e-10 * math.sqrt(gram) else 0.0
+        sign = math.copysign(1.0, tip) if ref else math.copysign(1.0, slope)
+        out[k] = v * (sign / math.sqrt(gram))
+    return out
+
+
+def link_modes(
+    link: FlexibleLink,
+    stiffness: float,
+    tip: TipLoad | None = None,
+    n_modes: int | None = None,
+    scale: float | None = None,
+) -> LinkModes:
+    """Natural frequencies and normalised mode shapes of one link.
+
+    Parameters
+    ----------
+    link : FlexibleLink
+        The link; ``link.modes`` is the default number of modes.
+    stiffness : float
+        Coupling stiffness ``sigma`` [N m/rad] in ``[0, inf]`` (0 hinge, inf clamp).
+    tip : TipLoad, optional
+        Tip body ``(M_L, J_L, MD)``; default none.
+    n_modes : int, optional
+        Number of modes 1..30; default ``link.modes``.
+    scale : float, optional
+        Normalisation ``P`` [kg] of (16); default the link mass ``m = rho l``.
+
+    Returns
+    -------
+    LinkModes
+        ``beta_l`` ascending, coefficients normalised so that ``mass_gram() = P I``
+        and ``stiffness_gram() = P diag(w^2)``; ``phi(l) > 0``.
+
+    Raises
+    ------
+    ParameterError
+        Invalid stiffness, tip load, ``n_modes`` or ``scale``.
+
+    Examples
+    --------
+    >>> from flexarm import FlexibleLink
+    >>> from flexarm.modal.analysis import link_modes
+    >>> m = link_modes(FlexibleLink(length=1.0, linear_density=1.0,
+    ...                             flexural_rigidity=1.0), float("inf"), n_modes=2)
+    >>> [round(b, 6) for b in m.beta_l]
+    [1.875104, 4.694091]
+    """
+    s, mu, j, c = dimensionless_groups(link, stiffness, tip)
+    n = link.modes if n_modes is None else n_modes
+    if (
+        isinstance(n, bool)
+        or not isinstance(n, int | np.integer)
+        or not 1 <= n <= MAX_MODES
+    ):
+        raise ParameterError(
+            f"`n_modes` must be an integer in [1, {MAX_MODES}]; got {n!r}"
+        )
+    p = link.mass if scale is None else _as_float("scale", scale)
+    if not 0.0 < p < math.inf:
+        raise ParameterError(f"`scale` must be positive and finite [kg]; got {p:g}")
+    roots = solve_frequency_equation(int(n), s, mu, j, c)
+    coef = normalised_coefficients(roots, s, mu, j, c) * math.sqrt(p / link.mass)
+    sigma = float(stiffness)
+    return LinkModes(
+        length=link.length,
+        linear_density=link.linear_density,
+        flexural_rigidity=link.flexural_rigidity,
+        stiffness=sigma,
+        tip=TipLoad() if tip is None else tip,
+        scale=p,
+        beta_l=roots,
+        coefficients=coef,
+    )
+
+
+def modal_analysis(
+    arm: ArmDescription,
+    *,
+    theta_ref: ArrayLike | None = None,
+    coupling: bool = True,
+    scale: Sequence[float] | None = None,
+) -> tuple[LinkModes, ...]:
+    """Modes of every link of ``arm`` (MODEL.md §2).
+
+    Link i uses its own ``modes``, joint i's coupling ``stiffness`` and the tip load
+    of everything distal to it from
+    :func:`flexarm.modal.tip_loads.tip_loads` ``(arm, theta_ref, coupling)``.
+
+    Parameters
+    ----------
+    arm : ArmDescription
+        The arm.
+    theta_ref : array_like, shape (n,), optional
+        Reference joint angles [rad] of the tip loads; default fully stretched.
+    coupling : bool
+        Keep the ``MD`` coupling of the tip loads.
+    scale : sequence of float, length n, optional
+        Normalisation constants ``P_i`` [kg]; default the link masses ``m_i``.
+
+    Returns
+    -------
+    tuple of LinkModes, length n
+        Link 1 first.
+
+    Raises
+    ------
+    ParameterError
+        ``arm`` not an ArmDescription, or a ``scale`` of the wrong length or sign.
+    """
+    from flexarm.modal.tip_loads import tip_loads
+
+    if not isinstance(arm, ArmDescription):
+        raise ParameterError("`arm` must be an ArmDescription")
+    if scale is None:
+        scales: list[float | None] = [None] * arm.n_links
+    else:
+        scales = list(np.atleast_1d(np.asarray(scale, dtype=float)))
+        if len(scales) != arm.n_links:
+            raise ParameterError(
+                f"`scale` must have one entry per link ({arm.n_links}); got "
+                f"{len(scales)}"
+            )
+    tips = tip_loads(arm, theta_ref, coupling)
+    return tuple(
+        link_modes(link, joint.stiffness, tip, scale=p)
+        for link, joint, tip, p in zip(arm.links, arm.joints, tips, scales, strict=True)
+    )
