@@ -1,0 +1,272 @@
+"""The paper's closed-form frequency equation (13)–(15), with the erratum of MODEL.md.
+
+``Delta_1 + Delta_2 / sigma = 0`` in ``sin, cos, sinh, cosh`` of ``beta l``, exactly as
+printed except that the ``M_L J_L beta^4 / rho`` term of (15) reads ``/ rho^2``
+(MODEL.md, Errata). This form grows like ``cosh(beta l)``: it is kept as the paper's
+statement and as an independent check of :mod:`flexarm.modal.frequency`, whose
+bounded form is the one to use for computation.
+
+References
+----------
+Tekweme, eqs. (13)–(15); MODEL.md §2 and Errata.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+
+from flexarm._typing import FloatArray
+from flexarm.exceptions import ModalAnalysisError, ParameterError
+
+__all__ = ["delta_1", "delta_2", "paper_frequency_function", "paper_roots"]
+
+
+def _check(
+    beta: float,
+    length: float,
+    linear_density: float,
+    flexural_rigidity: float,
+    tip_mass: float,
+    tip_inertia: float,
+    tip_coupling: float,
+) -> tuple[float, ...]:
+    vals = {
+        "beta": beta,
+        "length": length,
+        "linear_density": linear_density,
+        "flexural_rigidity": flexural_rigidity,
+        "tip_mass": tip_mass,
+        "tip_inertia": tip_inertia,
+        "tip_coupling": tip_coupling,
+    }
+    out = []
+    for name, v in vals.items():
+        try:
+            x = float(v)
+        except (TypeError, ValueError) as err:
+            raise ParameterError(f"`{name}` must be a number; got {v!r}") from err
+        if not math.isfinite(x):
+            raise ParameterError(f"`{name}` must be finite; got {x:g}")
+        if name in ("length", "linear_density", "flexural_rigidity") and not x > 0.0:
+            raise ParameterError(f"`{name}` must be positive (> 0); got {x:g}")
+        if name in ("beta", "tip_mass", "tip_inertia") and not x >= 0.0:
+            raise ParameterError(f"`{name}` must be >= 0; got {x:g}")
+        out.append(x)
+    return tuple(out)
+
+
+def delta_1(
+    beta: float,
+    *,
+    length: float,
+    linear_density: float,
+    tip_mass: float = 0.0,
+    tip_inertia: float = 0.0,
+    tip_coupling: float = 0.0,
+) -> float:
+    """``Delta_1`` of (14) [-].
+
+    Parameters
+    ----------
+    beta : float
+        Wavenumber ``beta`` [1/m], ``beta^4 = rho w^2 / EI``.
+    length, linear_density : float
+        ``l`` [m], ``rho`` [kg/m].
+    tip_mass, tip_inertia, tip_coupling : float
+        ``M_L`` [kg], ``J_L`` [kg m^2], ``MD`` [kg m].
+
+    Returns
+    -------
+    float
+    """
+    b, l, rho, _, m_l, j_l, md = _check(
+        beta, length, linear_density, 1.0, tip_mass, tip_inertia, tip_coupling
+    )
+    x = b * l
+    c, s, ch, sh = math.cos(x), math.sin(x), math.cosh(x), math.sinh(x)
+    return (
+        1.0
+        + c * ch
+        - b * m_l / rho * (s * ch - c * sh)
+        - b**3 * j_l / rho * (s * ch + c * sh)
+        + b**4 * m_l * j_l / rho**2 * (1.0 - c * ch)
+        - md**2 * b**4 / rho**2 * (1.0 - c * ch)
+        - 2.0 * md * b**2 / rho * s * sh
+    )
+
+
+def delta_2(
+    beta: float,
+    *,
+    length: float,
+    linear_density: float,
+    flexural_rigidity: float,
+    tip_mass: float = 0.0,
+    tip_inertia: float = 0.0,
+    tip_coupling: float = 0.0,
+) -> float:
+    """``Delta_2`` of (15) [N m], with the erratum ``M_L J_L beta^4 / rho^2``.
+
+    Parameters
+    ----------
+    beta : float
+        Wavenumber ``beta`` [1/m].
+    length, linear_density, flexural_rigidity : float
+        ``l`` [m], ``rho`` [kg/m], ``EI`` [N m^2].
+    tip_mass, tip_inertia, tip_coupling : float
+        ``M_L`` [kg], ``J_L`` [kg m^2], ``MD`` [kg m].
+
+    Returns
+    -------
+    float
+    """
+    b, l, rho, ei, m_l, j_l, md = _check(
+        beta, length, linear_density, flexural_rigidity, tip_mass, tip_inertia,
+        tip_coupling,
+    )  # fmt: skip
+    x = b * l
+    c, s, ch, sh = math.cos(x), math.sin(x), math.cosh(x), math.sinh(x)
+    return (
+        ei
+        * b
+        * (
+            c * sh
+            - s * ch
+            - 2.0 * m_l * b / rho * s * sh
+            - 2.0 * j_l * b**3 / rho * c * ch
+            - m_l * j_l * b**4 / rho**2 * (c * sh - s * ch)
+            - 2.0 * md * b**2 / rho * (c * sh + s * ch)
+            - md**2 * b**4 / rho**2 * (s * ch - c * sh)
+        )
+    )
+
+
+def paper_frequency_function(
+    beta: float,
+    *,
+    length: float,
+    linear_density: float,
+    flexural_rigidity: float,
+    stiffness: float,
+    tip_mass: float = 0.0,
+    tip_inertia: float = 0.0,
+    tip_coupling: float = 0.0,
+) -> float:
+    """Left side of (13), ``Delta_1 + Delta_2 / sigma``, with both limits exact.
+
+    For ``sigma = inf`` it is ``Delta_1``; for ``sigma = 0`` (where (13) multiplied by
+    ``sigma`` is ``Delta_2 = 0``) it returns ``Delta_2 / EI`` [1/m].
+
+    Parameters
+    ----------
+    beta : float
+        Wavenumber ``beta`` [1/m].
+    length, linear_density, flexural_rigidity : float
+        ``l`` [m], ``rho`` [kg/m], ``EI`` [N m^2].
+    stiffness : float
+        ``sigma`` [N m/rad] in ``[0, inf]``.
+    tip_mass, tip_inertia, tip_coupling : float
+        ``M_L`` [kg], ``J_L`` [kg m^2], ``MD`` [kg m].
+
+    Returns
+    -------
+    float
+        Grows like ``cosh(beta l)``; overflows beyond ``beta l ~ 710``.
+    """
+    try:
+        sigma = float(stiffness)
+    except (TypeError, ValueError) as err:
+        raise ParameterError(
+            f"`stiffness` must be a number; got {stiffness!r}"
+        ) from err
+    if not sigma >= 0.0:
+        raise ParameterError(f"`stiffness` must be in [0, inf] N m/rad; got {sigma:g}")
+    kw = {
+        "length": length,
+        "linear_density": linear_density,
+        "tip_mass": tip_mass,
+        "tip_inertia": tip_inertia,
+        "tip_coupling": tip_coupling,
+    }
+    if math.isinf(sigma):
+        return delta_1(beta, **kw)
+    d2 = delta_2(beta, flexural_rigidity=flexural_rigidity, **kw)
+    if sigma == 0.0:
+        return d2 / float(flexural_rigidity)
+    return delta_1(beta, **kw) + d2 / sigma
+
+
+def paper_roots(
+    n_modes: int,
+    *,
+    length: float,
+    linear_density: float,
+    flexural_rigidity: float,
+    stiffness: float,
+    tip_mass: float = 0.0,
+    tip_inertia: float = 0.0,
+    tip_coupling: float = 0.0,
+    points_per_pi: int = 64,
+) -> FloatArray:
+    """First roots ``beta_k l`` of (13) by a sign-change scan and Brent's method.
+
+    This is the straightforward method (a fixed grid of ``points_per_pi`` points per
+    ``pi`` in ``beta l``): it misses roots closer than the grid step. It exists to
+    cross-check :func:`flexarm.modal.frequency.solve_frequency_equation`, which is
+    certified by a root count.
+
+    Parameters
+    ----------
+    n_modes : int
+        Number of roots, >= 1.
+    length, linear_density, flexural_rigidity, stiffness, tip_mass, tip_inertia,
+    tip_coupling : float
+        As in :func:`paper_frequency_function`.
+    points_per_pi : int
+        Scan density.
+
+    Returns
+    -------
+    ndarray, shape (n_modes,)
+        ``beta_k l`` [-], ascending; the ``beta = 0`` rigid root at ``sigma = 0`` is
+        not included.
+
+    Raises
+    ------
+    ModalAnalysisError
+        Fewer than ``n_modes`` sign changes below ``beta l = 700``.
+    """
+    l = float(length)
+
+    def f(x: float) -> float:
+        return paper_frequency_function(
+            x / l,
+            length=l,
+            linear_density=linear_density,
+            flexural_rigidity=flexural_rigidity,
+            stiffness=stiffness,
+            tip_mass=tip_mass,
+            tip_inertia=tip_inertia,
+            tip_coupling=tip_coupling,
+        )
+
+    step = math.pi / points_per_pi
+    roots: list[float] = []
+    x0 = 1e-3
+    f0 = f(x0)
+    while len(roots) < n_modes:
+        x1 = x0 + step
+        if x1 > 700.0:
+            raise ModalAnalysisError(f"found {len(roots)} of {n_modes} roots of (13)")
+        f1 = f(x1)
+        if f0 == 0.0:
+            roots.append(x0)
+        elif (f0 < 0.0) != (f1 < 0.0):
+            roots.append(
+                float(brentq(f, x0, x1, xtol=1e-14, rtol=4 * np.finfo(float).eps))
+            )
+        x0, f0 = x1, f1
+    return np.array(roots[:n_modes])
