@@ -18,20 +18,32 @@ from flexarm.validation.beam_fe import (
     observed_order,
     richardson_extrapolate,
 )
+from flexarm.validation.fe_response import (
+    FEResponse,
+    SineFit,
+    fe_response,
+    fit_sines,
+    paper_initial_displacement,
+)
 
 __all__ = [
     "ArmFEModel",
     "ArmFEModes",
+    "FEResponse",
     "MeshConvergence",
+    "SineFit",
     "arm_fe_model",
     "arm_frequencies_fe_converged",
     "arm_modes_fe",
     "beam_matrices",
+    "fe_response",
+    "fit_sines",
     "hermite_mass_matrix",
     "hermite_stiffness_matrix",
     "link_frequencies_converged",
     "link_frequencies_fe",
     "lowest_eigenpairs",
     "observed_order",
+    "paper_initial_displacement",
     "richardson_extrapolate",
 ]
