@@ -74,3 +74,85 @@ def test_de_luca_siciliano_parameters_and_tip_loads() -> None:
     np.testing.assert_allclose(t1.inertia, 0.2 * 0.5**3 / 3 + 0.1 + 5e-4 + 0.1 * 0.25)
     np.testing.assert_allclose(t1.coupling, 0.1 * 0.25 + 0.1 * 0.5)
     np.testing.assert_allclose([t2.mass, t2.inertia, t2.coupling], [0.1, 5e-4, 0.0])
+
+
+# ------------------------------------------------------ frequencies (solver)
+def _fe_hz(link, sigma: float, tip, n_modes: int = 2) -> np.ndarray:
+    """Second method: Hermite cubic finite elements (flexarm.validation.beam_fe)."""
+    from flexarm.validation.beam_fe import link_frequencies_fe
+
+    omega = link_frequencies_fe(
+        link.length,
+        link.linear_density,
+        link.flexural_rigidity,
+        sigma,
+        tip.mass,
+        tip.inertia,
+        tip.coupling,
+        n_elements=48,
+        n_modes=n_modes,
+    )
+    return omega / (2 * math.pi)
+
+
+def test_de_luca_siciliano_published_frequencies_without_md() -> None:
+    # Source: De Luca & Siciliano (1991): f11, f12 = 0.48, 1.80 Hz; f21, f22 = 2.18,
+    # 15.91 Hz, computed there without the MD term. Printed digits: half a unit.
+    from flexarm.modal.analysis import modal_analysis
+
+    m1, m2 = modal_analysis(de_luca_siciliano_two_link(), coupling=False)
+    np.testing.assert_allclose(m1.frequencies_hz, DLS_PUBLISHED[1], atol=0.005)
+    np.testing.assert_allclose(m2.frequencies_hz, DLS_PUBLISHED[2], atol=0.005)
+
+
+def test_de_luca_siciliano_with_md_moves_link1_only() -> None:
+    # With MD = m_2 l_2 / 2 + m_p l_2 = 0.075 kg m at theta_2 = 0 (MODEL.md §2) the
+    # link-1 frequencies move away from the published ones (measured: 0.4410 and
+    # 1.9859 Hz, -8 % and +10 %); checked against finite elements. Link 2 has MD = 0.
+    from flexarm.modal.analysis import modal_analysis
+
+    arm = de_luca_siciliano_two_link()
+    m1, m2 = modal_analysis(arm)
+    assert m1.tip.coupling == pytest.approx(0.075)
+    f11, f12 = m1.frequencies_hz
+    assert f11 < 0.95 * DLS_PUBLISHED[1][0]
+    assert f12 > 1.05 * DLS_PUBLISHED[1][1]
+    np.testing.assert_allclose(
+        m1.frequencies_hz, _fe_hz(arm.links[0], math.inf, m1.tip), rtol=1e-5
+    )
+    np.testing.assert_allclose(m2.frequencies_hz, DLS_PUBLISHED[2], atol=0.005)
+
+
+def _table1_frequencies(sigma: float) -> np.ndarray:
+    from flexarm.modal.analysis import modal_analysis
+
+    m1, m2 = modal_analysis(tekweme_two_link(stiffness=sigma))
+    return np.concatenate([m1.frequencies_hz, m2.frequencies_hz])
+
+
+@pytest.mark.parametrize("sigma", list(TABLE2))
+def test_table1_frequencies_match_finite_elements(sigma: float) -> None:
+    # Second method: the same link problems by Hermite cubic finite elements.
+    from flexarm.modal.analysis import modal_analysis
+
+    arm = tekweme_two_link(stiffness=sigma)
+    for link, lm in zip(arm.links, modal_analysis(arm), strict=True):
+        np.testing.assert_allclose(
+            lm.frequencies_hz, _fe_hz(link, sigma, lm.tip), rtol=1e-5
+        )
+
+
+def test_table1_trend_and_ratios_match_table2() -> None:
+    # Source: the paper's Table 2. MODEL.md §6: Table 2 was computed with parameters
+    # not all printed, so the absolute values differ (measured: f11 +10.3..11.1 %,
+    # f12 +19.3..19.6 %, f21 +3.8..3.9 %, f22 +1.0..1.2 %); the checkable content is the
+    # trend in sigma and the ratios f(sigma) / f(inf) (measured within 0.7 %).
+    ours = np.array([_table1_frequencies(s) for s in TABLE2])
+    paper = np.array(list(TABLE2.values()))
+    assert np.all(np.diff(ours, axis=0) > 0)  # rise with sigma towards clamped
+    np.testing.assert_allclose(ours / ours[-1], paper / paper[-1], rtol=0.01)
+    deviation = ours / paper - 1.0
+    np.testing.assert_allclose(deviation[:, 0], 0.107, atol=0.005)
+    np.testing.assert_allclose(deviation[:, 1], 0.194, atol=0.005)
+    np.testing.assert_allclose(deviation[:, 2], 0.039, atol=0.002)
+    np.testing.assert_allclose(deviation[:, 3], 0.011, atol=0.002)
