@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import json
+import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import flexarm
@@ -145,3 +148,147 @@ def test_no_command_is_a_usage_error(capsys) -> None:
 def test_unknown_option_is_a_usage_error(capsys) -> None:
     assert main(["modes", str(TEKWEME), "--frobnicate"]) == 2
     assert "unrecognized arguments" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------- with the solver
+def _json_run(capsys, argv: list[str]) -> dict:
+    assert main(["modes", *argv, "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert err == ""
+    return json.loads(out)  # exactly one JSON object, nothing else on stdout
+
+
+def test_json_output_schema_and_values(capsys) -> None:
+    from flexarm.modal.analysis import modal_analysis
+    from flexarm.models import tekweme_two_link
+
+    report = _json_run(capsys, [str(TEKWEME)])
+    assert set(report) == {"arm", "links"}
+    assert report["arm"] == "Tekweme two-link arm, Table 1"
+    expected = modal_analysis(tekweme_two_link())
+    for i, (row, lm) in enumerate(zip(report["links"], expected, strict=True)):
+        assert set(row) == {
+            "index",
+            "stiffness",
+            "tip_mass",
+            "tip_inertia",
+            "tip_coupling",
+            "frequencies_hz",
+            "beta_l",
+        }
+        assert row["index"] == i + 1
+        assert row["stiffness"] == 150.0
+        np.testing.assert_allclose(row["frequencies_hz"], lm.frequencies_hz, rtol=1e-12)
+        np.testing.assert_allclose(row["beta_l"], lm.beta_l, rtol=1e-12)
+    # tip loads of the paper's (12): M_L1 = m_2 + m_h2 + m_p, M_L2 = m_p
+    np.testing.assert_allclose(report["links"][0]["tip_mass"], 0.161 + 0.347 + 0.113)
+    np.testing.assert_allclose(report["links"][1]["tip_mass"], 0.113)
+
+
+def test_clamped_stiffness_is_the_string_inf(capsys) -> None:
+    report = _json_run(capsys, [str(TEKWEME), "--stiffness", "inf"])
+    assert [row["stiffness"] for row in report["links"]] == ["inf", "inf"]
+    # link 2 with a point payload (J_p = 0, MD = 0), clamped: clamped-mass root of
+    # 1 + cos cosh + mu Omega (cos sinh - sin cosh) = 0 with mu = m_p / m_2
+    # (Blevins, Formulas for Natural Frequency and Mode Shape, table 8-1).
+    from scipy.optimize import brentq
+
+    mu = 0.113 / 0.161
+
+    def f(x: float) -> float:
+        c, s, ch, sh = math.cos(x), math.sin(x), math.cosh(x), math.sinh(x)
+        return 1 + c * ch + mu * x * (c * sh - s * ch)
+
+    root = brentq(f, 0.5, 2.0)
+    np.testing.assert_allclose(report["links"][1]["beta_l"][0], root, rtol=1e-9)
+
+
+def test_hinged_stiffness_and_mode_count(capsys) -> None:
+    from scipy.optimize import brentq
+
+    report = _json_run(capsys, [str(TEKWEME), "--stiffness", "0", "--modes", "3"])
+    for row in report["links"]:
+        assert row["stiffness"] == 0.0
+        assert len(row["frequencies_hz"]) == 3
+        assert row["frequencies_hz"][0] > 0.0  # the rigid rotation is not a mode
+    # Link 2 hinged with a point tip mass (J_L = MD = 0): phi = A sin(bx) + B sinh(bx)
+    # with phi''(l) = 0 and EI phi'''(l) = -w^2 M phi(l) gives
+    # sin O cosh O - cos O sinh O + 2 mu O sin O sinh O = 0, mu = m_p / m_2
+    # (mu = 0: the pinned-free tan O = tanh O, O = 3.9266).
+    mu = 0.113 / 0.161
+
+    def f(x: float) -> float:
+        s, c, sh, ch = math.sin(x), math.cos(x), math.sinh(x), math.cosh(x)
+        return (s * ch - c * sh + 2 * mu * x * s * sh) / ch
+
+    grid = np.linspace(0.1, 10.0, 2000)
+    vals = [f(x) for x in grid]
+    roots = [
+        brentq(f, grid[k], grid[k + 1])
+        for k in range(len(grid) - 1)
+        if vals[k] * vals[k + 1] < 0
+    ][:3]
+    np.testing.assert_allclose(report["links"][1]["beta_l"], roots, rtol=1e-9)
+
+
+def test_no_coupling_reproduces_de_luca_siciliano(capsys) -> None:
+    # Source: De Luca & Siciliano (1991): 0.48, 1.80 / 2.18, 15.91 Hz (MD left out).
+    report = _json_run(capsys, [str(DLS), "--no-coupling"])
+    f = [row["frequencies_hz"] for row in report["links"]]
+    np.testing.assert_allclose(f, [[0.48, 1.80], [2.18, 15.91]], atol=0.005)
+    assert report["links"][0]["tip_coupling"] == 0.0
+    with_md = _json_run(capsys, [str(DLS)])
+    assert with_md["links"][0]["tip_coupling"] == pytest.approx(0.075)
+    assert with_md["links"][0]["frequencies_hz"][0] < 0.46
+
+
+def test_theta_ref_changes_md(capsys) -> None:
+    # MD_1 = (m_2 d_2 + m_p l_2) cos(theta_2) (paper, below (12))
+    report = _json_run(capsys, [str(TEKWEME), "--theta-ref", "0,1.2"])
+    np.testing.assert_allclose(
+        report["links"][0]["tip_coupling"],
+        (0.161 * 0.575 / 2 + 0.113 * 0.575) * math.cos(1.2),
+        rtol=1e-12,
+    )
+
+
+def test_human_table(capsys) -> None:
+    assert main(["modes", str(TEKWEME), "--stiffness", "inf"]) == 0
+    out = capsys.readouterr().out
+    assert "Tekweme two-link arm, Table 1" in out
+    assert "f [Hz]" in out
+    assert "inf" in out
+    from flexarm.modal.analysis import modal_analysis
+    from flexarm.models import tekweme_two_link
+
+    for lm in modal_analysis(tekweme_two_link(stiffness="inf")):
+        for f in lm.frequencies_hz:
+            assert f"{f:.4f}" in out
+
+
+def test_plot_writes_png(tmp_path, capsys) -> None:
+    target = tmp_path / "modes.png"
+    report = _json_run(capsys, [str(TEKWEME), "--plot", str(target)])
+    assert len(report["links"]) == 2
+    assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_mode_shapes_panels_and_labels() -> None:
+    from flexarm.modal.analysis import modal_analysis
+    from flexarm.models import tekweme_two_link
+    from flexarm.plotting.modes import plot_mode_shapes
+
+    modes = modal_analysis(tekweme_two_link())
+    fig = plot_mode_shapes(modes, n_points=51)
+    axes = fig.get_axes()
+    assert len(axes) == 2
+    for ax, lm in zip(axes, modes, strict=True):
+        assert "[m]" in ax.get_xlabel()
+        assert "[-]" in ax.get_ylabel()
+        lines = [ln for ln in ax.get_lines() if len(ln.get_xdata()) == 51]
+        assert len(lines) == lm.n_modes
+        # the plotted curve is the mode shape: phi(0) = 0 (MODEL.md §2) and tip value
+        for j, ln in enumerate(lines):
+            y = np.asarray(ln.get_ydata())
+            assert abs(y[0]) < 1e-12
+            np.testing.assert_allclose(y[-1], lm.tip_value[j], rtol=1e-12)
