@@ -36,6 +36,7 @@ __all__ = [
     "DEFAULT_SAMPLE_TIME",
     "ProgressCallback",
     "StudyResult",
+    "is_paper_arm",
     "reproduce",
 ]
 
@@ -103,6 +104,16 @@ def _default_arm() -> ArmDescription:
     from flexarm.models import tekweme_two_link
 
     return tekweme_two_link()
+
+
+def is_paper_arm(arm: ArmDescription) -> bool:
+    """True if ``arm`` is the paper's Table 1 arm (any stiffness, modes and name)."""
+    import dataclasses
+
+    def normal(a: ArmDescription) -> ArmDescription:
+        return dataclasses.replace(a.with_stiffness(150.0).with_modes(2), name="")
+
+    return arm.n_links == 2 and normal(arm) == normal(_default_arm())
 
 
 def reproduce(
@@ -194,7 +205,7 @@ def reproduce(
                 written.append(p.relative_to(stage))
 
         step("Table 2: link frequencies from the frequency equation (13)")
-        table = frequency_table(arm, sig)
+        table = frequency_table(arm, sig, compare_with_paper=is_paper_arm(arm))
         table.write_csv(stage / "table2.csv")
         (stage / "table2.md").write_text(table.to_markdown(), encoding="utf-8")
         written += [Path("table2.csv"), Path("table2.md")]
