@@ -205,3 +205,12 @@ def test_bad_theta_ref(theta) -> None:
 def test_bad_index(index) -> None:
     with pytest.raises(ParameterError, match="`index`"):
         distal_tip_load(tekweme_two_link(), index)
+
+
+def test_impossible_tip_load_rejected_by_the_link_solver() -> None:
+    # M_L J_L < MD^2 passed straight to the per-link API
+    from flexarm.modal.analysis import link_modes
+
+    link = tekweme_two_link().links[0]
+    with pytest.raises(ParameterError, match="MD"):
+        link_modes(link, 150.0, TipLoad(mass=0.5, inertia=0.01, coupling=0.2))
