@@ -119,16 +119,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("flexarm: error: a command is required", file=sys.stderr)
         return 2
     debug = bool(getattr(args, "debug", False))
+    err_: Exception
     try:
         return int(args._run(args))
-    except (
-        ParameterError,
-        FileNotFoundError,
-        IsADirectoryError,
-        PermissionError,
-    ) as err:
-        status, err_ = 2, err
-    except OSError as err:
+    except (ParameterError, OSError) as err:  # incl. ConfigError, FileNotFoundError
         status, err_ = 2, err
     except FlexarmError as err:  # SimulationError, ModalAnalysisError, ModelError
         status, err_ = 1, err

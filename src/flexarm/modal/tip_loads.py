@@ -115,7 +115,9 @@ def distal_tip_load(
         hub = arm.joints[k]
         mass += hub.hub_mass
         first += hub.hub_mass * joint
-        inertia += hub.hub_inertia + hub.rotor_inertia + hub.hub_mass * (joint @ joint)
+        inertia += (
+            hub.hub_inertia + hub.rotor_inertia + hub.hub_mass * float(joint @ joint)
+        )
 
         link = arm.links[k]
         angle += theta[k]
@@ -124,13 +126,14 @@ def distal_tip_load(
         mass += m
         first += m * (joint + 0.5 * length * u)
         # int_0^l rho |r_j + s u|^2 ds = m |r_j|^2 + m l (r_j . u) + rho l^3 / 3
-        inertia += m * (joint @ joint) + m * length * (joint @ u) + link.base_inertia
+        inertia += m * float(joint @ joint) + m * length * float(joint @ u)
+        inertia += link.base_inertia
         joint = joint + length * u
 
     p = arm.payload  # at the tip of link n (= `joint` after the loop)
     mass += p.mass
     first += p.mass * joint
-    inertia += p.inertia + p.mass * (joint @ joint)
+    inertia += p.inertia + p.mass * float(joint @ joint)
     return TipLoad(mass=float(mass), inertia=float(inertia), coupling=float(first[0]))
 
 
