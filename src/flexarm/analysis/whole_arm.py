@@ -1,0 +1,193 @@
+"""Natural frequencies and mode shapes of the assembled arm, linearised (MODEL.md §4–5).
+
+About a configuration ``q0`` at rest the equations of motion linearise to
+
+    M(q0) dqdd + D dqd + (K + dg/dq(q0)) dq = Q du,
+
+``h`` being quadratic in ``qd``. The undamped modes solve the generalised symmetric
+eigenproblem ``(K + dg/dq) v = w^2 M v`` on the free coordinates: all of them with the
+shafts free (``u = 0``; each free joint adds a zero-frequency mechanism mode), or with
+the joint angles of held shafts removed (a joint with ``sigma = 0`` stays free: holding
+its shaft does not restrain the hinged link, MODEL.md §5).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import eigh
+
+from flexarm._typing import ArrayLike, FloatArray
+from flexarm.dynamics.model import ArmModel
+from flexarm.exceptions import ParameterError
+
+__all__ = ["WholeArmModes", "gravity_stiffness", "whole_arm_modes"]
+
+#: Eigenvalues below this fraction of the largest one are zero-frequency modes.
+ZERO_TOLERANCE = 1e-12
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class WholeArmModes:
+    """Linear modes of the assembled arm about ``q0``.
+
+    Attributes
+    ----------
+    shafts : str
+        ``"free"``, ``"held"`` or ``"mixed"`` (some shafts held).
+    held : tuple of bool
+        Per joint: whether its shaft was held.
+    q0 : ndarray, shape (n_q,)
+        Configuration of the linearisation [rad, m].
+    free : ndarray of bool, shape (n_q,)
+        Coordinates kept in the eigenproblem.
+    eigenvalues : ndarray, shape (k,)
+        ``w^2`` [rad^2/s^2], ascending, ``k = free.sum()``; zero-frequency modes are
+        exactly 0.0; negative values mean a statically unstable ``q0`` (gravity).
+    omega : ndarray, shape (k,)
+        Natural frequencies ``w = sqrt(max(w^2, 0))`` [rad/s], ascending, zeros first.
+    mode_shapes : ndarray, shape (n_q, k)
+        Mode shapes in ``q`` (column j is mode j), mass-normalised
+        (``v^T M(q0) v = 1``), zero on held coordinates; the largest entry of each
+        column is positive.
+    labels : tuple of str
+        Coordinate labels of the rows of ``mode_shapes``.
+    """
+
+    shafts: str
+    held: tuple[bool, ...]
+    q0: FloatArray
+    free: np.ndarray
+    eigenvalues: FloatArray
+    omega: FloatArray
+    mode_shapes: FloatArray
+    labels: tuple[str, ...]
+
+    @property
+    def frequencies_hz(self) -> FloatArray:
+        """Natural frequencies [Hz], shape (k,)."""
+        return self.omega / (2.0 * math.pi)
+
+    @property
+    def n_zero(self) -> int:
+        """Number of zero-frequency (mechanism) modes."""
+        return int(np.count_nonzero(self.eigenvalues == 0.0))
+
+    @property
+    def elastic_frequencies_hz(self) -> FloatArray:
+        """Frequencies [Hz] of the modes with ``w > 0``, shape (k - n_zero,)."""
+        return self.frequencies_hz[self.eigenvalues > 0.0]
+
+
+def gravity_stiffness(model: ArmModel, q0: ArrayLike) -> FloatArray:
+    """``dg/dq`` at ``q0`` [N m/rad, N/m], shape (n_q, n_q), symmetrised.
+
+    The Hessian of the gravity potential, by five-point central differences of the
+    kernel's ``g(q)`` (error ~ 1e-13 relative); zero without gravity.
+    """
+    q = np.asarray(q0, dtype=float)
+    n_q = model.n_q
+    if model.arm.gravity == 0.0:
+        return np.zeros((n_q, n_q))
+    eps = 1e-3
+    out = np.zeros((n_q, n_q))
+    for k in range(n_q):
+        e = np.zeros(n_q)
+        e[k] = eps
+        g = model.gravity_terms
+        out[:, k] = (g(q - 2 * e) - 8 * g(q - e) + 8 * g(q + e) - g(q + 2 * e)) / (
+            12 * eps
+        )
+    return 0.5 * (out + out.T)
+
+
+def _held_flags(model: ArmModel, shafts: object) -> tuple[tuple[bool, ...], str]:
+    n = model.n_links
+    if isinstance(shafts, str):
+        key = shafts.strip().lower()
+        if key == "free":
+            return (False,) * n, "free"
+        if key == "held":
+            return (True,) * n, "held"
+    elif (
+        isinstance(shafts, Sequence)
+        and len(shafts) == n
+        and all(isinstance(s, bool | np.bool_) for s in shafts)
+    ):
+        flags = tuple(bool(s) for s in shafts)
+        label = "held" if all(flags) else ("free" if not any(flags) else "mixed")
+        return flags, label
+    raise ParameterError(
+        f"`shafts` must be 'free', 'held' or {n} bools (held per joint); got {shafts!r}"
+    )
+
+
+def whole_arm_modes(
+    model: ArmModel,
+    shafts: str | Sequence[bool] = "free",
+    q0: ArrayLike | None = None,
+) -> WholeArmModes:
+    """Linear modes of the assembled arm about ``q0`` (MODEL.md §4–5).
+
+    Parameters
+    ----------
+    model : ArmModel
+        The assembled model.
+    shafts : {"free", "held"} or sequence of bool, default "free"
+        ``"free"``: ``u = 0``, every joint free (one zero-frequency mode per joint
+        without gravity). ``"held"``: every shaft held, its ``theta`` row and column
+        removed — except joints with ``sigma = 0``, whose ``theta`` stays free. A
+        sequence of bools holds the shafts marked True.
+    q0 : array_like, shape (n_q,), optional
+        Configuration [rad, m]; default fully stretched, undeformed (zeros). With
+        gravity it should be an equilibrium; otherwise the result is the tangent
+        problem at ``q0``.
+
+    Returns
+    -------
+    WholeArmModes
+
+    Raises
+    ------
+    ParameterError
+        Bad ``shafts`` or ``q0``.
+    """
+    if not isinstance(model, ArmModel):
+        raise ParameterError("`model` must be an ArmModel (see assemble_model)")
+    held, label = _held_flags(model, shafts)
+    if q0 is None:
+        q = np.zeros(model.n_q)
+    else:
+        q = np.asarray(q0, dtype=float)
+        if q.shape != (model.n_q,) or not np.all(np.isfinite(q)):
+            raise ParameterError(
+                f"`q0` must be finite with shape ({model.n_q},); got shape {q.shape}"
+            )
+    free = model.free_mask(held)
+    M = model.mass_matrix(q)
+    K = model.stiffness_matrix + gravity_stiffness(model, q)
+    idx = np.flatnonzero(free)
+    lam, vec = eigh(K[np.ix_(idx, idx)], M[np.ix_(idx, idx)])
+    scale = np.abs(lam).max() if lam.size else 0.0
+    lam = np.where(np.abs(lam) <= ZERO_TOLERANCE * scale, 0.0, lam)
+    order = np.argsort(lam, kind="stable")
+    lam, vec = lam[order], vec[:, order]
+    shapes = np.zeros((model.n_q, idx.size))
+    shapes[idx] = vec
+    for j in range(idx.size):
+        k = int(np.argmax(np.abs(shapes[:, j])))
+        if shapes[k, j] < 0.0:
+            shapes[:, j] = -shapes[:, j]
+    return WholeArmModes(
+        shafts=label,
+        held=held,
+        q0=q,
+        free=free,
+        eigenvalues=lam,
+        omega=np.sqrt(np.maximum(lam, 0.0)),
+        mode_shapes=shapes,
+        labels=model.coordinate_labels,
+    )
