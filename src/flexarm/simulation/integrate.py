@@ -537,6 +537,39 @@ def _fingerprint(rhs: Any, depends: Sequence[str]) -> str:
     return h.hexdigest()[:10]
 
 
+def jit_cached(func: Callable[..., Any], *, depends: Sequence[str] = ()) -> Any:
+    """``numba.njit(cache=True)`` that never reuses stale machine code.
+
+    numba checks only the source file of the cached function itself, so a cached
+    function calling a jitted function of another module keeps the old callee after
+    that module is edited. Here the cache entry is named after a hash of ``func``'s
+    source and of the files in ``depends``; an edit gives a new entry.
+
+    Parameters
+    ----------
+    func : function
+        A plain module-level Python function (numba-compatible).
+    depends : sequence of str
+        Source files of the jitted functions it calls.
+
+    Returns
+    -------
+    numba dispatcher
+    """
+    fp = _fingerprint(func, depends)
+    clone = types.FunctionType(
+        func.__code__,
+        func.__globals__,
+        func.__name__,
+        func.__defaults__,
+        func.__closure__,
+    )
+    clone.__qualname__ = f"{func.__qualname__}_{fp}"
+    clone.__module__ = func.__module__
+    clone.__doc__ = func.__doc__
+    return numba.njit(cache=True)(clone)
+
+
 def make_integrator(
     rhs: Callable[..., Any],
     *,

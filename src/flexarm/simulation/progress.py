@@ -1,0 +1,84 @@
+"""A text progress bar for long simulations, drawn on stderr when it is a terminal."""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import TextIO
+
+__all__ = ["ProgressBar"]
+
+
+class ProgressBar:
+    """Progress of a simulation in simulated time, as a one-line bar.
+
+    Call it with the simulated time reached; it draws only if ``stream`` is a
+    terminal (or ``force``) and the run has taken longer than ``delay`` seconds of
+    wall time, so that short runs and redirected output stay clean.
+
+    Parameters
+    ----------
+    t_start, t_end : float
+        Simulated time span [s].
+    stream : file, optional
+        Where to draw; default ``sys.stderr``.
+    delay : float
+        Wall time [s] before the bar first appears.
+    width : int
+        Characters of the bar itself.
+    force : bool
+        Draw even if ``stream`` is not a terminal (tests).
+    """
+
+    def __init__(
+        self,
+        t_start: float,
+        t_end: float,
+        *,
+        stream: TextIO | None = None,
+        delay: float = 1.0,
+        width: int = 30,
+        force: bool = False,
+    ) -> None:
+        self.t_start = float(t_start)
+        self.t_end = float(t_end)
+        self.stream = sys.stderr if stream is None else stream
+        self.delay = float(delay)
+        self.width = int(width)
+        isatty = getattr(self.stream, "isatty", None)
+        self.enabled = force or bool(isatty is not None and isatty())
+        self._t0 = time.perf_counter()
+        self.drawn = False
+
+    def fraction(self, t: float) -> float:
+        """Fraction of the span done at simulated time ``t``, in [0, 1]."""
+        span = self.t_end - self.t_start
+        return min(1.0, max(0.0, (t - self.t_start) / span)) if span > 0 else 1.0
+
+    def render(self, t: float, elapsed: float) -> str:
+        """The bar text for simulated time ``t`` after ``elapsed`` wall seconds."""
+        f = self.fraction(t)
+        full = round(f * self.width)
+        eta = elapsed * (1.0 - f) / f if f > 0 else float("nan")
+        return (
+            f"\rsimulating [{'#' * full}{'.' * (self.width - full)}] {100 * f:5.1f}% "
+            f"t = {t:.3g}/{self.t_end:.3g} s, {elapsed:.1f} s elapsed, "
+            f"~{eta:.1f} s left"
+        )
+
+    def __call__(self, t: float) -> None:
+        """Report that the integration has reached simulated time ``t`` [s]."""
+        if not self.enabled:
+            return
+        elapsed = time.perf_counter() - self._t0
+        if elapsed < self.delay:
+            return
+        self.stream.write(self.render(t, elapsed))
+        self.stream.flush()
+        self.drawn = True
+
+    def close(self) -> None:
+        """End the line if anything was drawn."""
+        if self.drawn:
+            self.stream.write("\n")
+            self.stream.flush()

@@ -1,0 +1,391 @@
+"""``simulate``: time response of an assembled arm model (MODEL.md §4–5).
+
+Built-in (piecewise-linear) torques run in the compiled DOP853 integrator
+(:mod:`flexarm.simulation.integrate`) around the numba kernel
+``flexarm.dynamics._kernels.forward_dynamics``, with the torque evaluated inside the
+kernel; a Python callable ``u(t, q, qd)`` falls back to SciPy's DOP853 stepping the
+same jitted kernel.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from flexarm._typing import ArrayLike, FloatArray
+from flexarm.exceptions import ParameterError, SimulationError
+from flexarm.simulation.inputs import TorqueFunction, TorqueTable, as_torque
+from flexarm.simulation.integrate import IntegrationResult, make_integrator
+from flexarm.simulation.progress import ProgressBar
+from flexarm.simulation.solution import Solution
+
+__all__ = [
+    "DEFAULT_ATOL",
+    "DEFAULT_RTOL",
+    "DEFAULT_SAMPLE_RATE",
+    "arm_integrator",
+    "simulate",
+]
+
+#: Default relative and absolute tolerances of the local error per step.
+DEFAULT_RTOL = 1e-8
+DEFAULT_ATOL = 1e-10
+#: Default output samples per second [Hz].
+DEFAULT_SAMPLE_RATE = 500.0
+
+
+def arm_integrator() -> Any:
+    """The compiled, disk-cached DOP853 integrator of the arm equations."""
+    from flexarm.dynamics import _kernels
+    from flexarm.simulation import _arm_rhs
+
+    return make_integrator(
+        _arm_rhs.compiled()["arm_rhs"],
+        cache=True,
+        depends=(_kernels.__file__, _arm_rhs.__file__),
+    )
+
+
+def _held_flags(shafts: object, n: int) -> tuple[bool, ...]:
+    if isinstance(shafts, str):
+        key = shafts.strip().lower()
+        if key == "free":
+            return (False,) * n
+        if key == "held":
+            return (True,) * n
+        raise ParameterError(
+            f"`shafts` must be 'free', 'held' or {n} bools; got {shafts!r}"
+        )
+    try:
+        flags = tuple(shafts)  # type: ignore[arg-type]
+    except TypeError as err:
+        raise ParameterError(
+            f"`shafts` must be 'free', 'held' or {n} bools; got {shafts!r}"
+        ) from err
+    if len(flags) != n or not all(isinstance(f, bool | np.bool_) for f in flags):
+        raise ParameterError(
+            f"`shafts` must be 'free', 'held' or {n} bools; got {shafts!r}"
+        )
+    return tuple(bool(f) for f in flags)
+
+
+def _initial(name: str, value: ArrayLike | None, n_q: int) -> FloatArray:
+    if value is None:
+        return np.zeros(n_q)
+    try:
+        v = np.array(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as err:
+        raise ParameterError(f"`{name}` must be {n_q} numbers; got {value!r}") from err
+    if v.shape != (n_q,):
+        raise ParameterError(
+            f"`{name}` must have length n_q = {n_q} (theta_1..theta_n, delta_1_1..); "
+            f"got {v.size}"
+        )
+    if not np.all(np.isfinite(v)):
+        raise ParameterError(f"`{name}` must be finite")
+    return v
+
+
+def _output_times(
+    duration: object, sample_rate: object, t_eval: ArrayLike | None
+) -> FloatArray:
+    try:
+        T = float(duration)  # type: ignore[arg-type]
+    except (TypeError, ValueError) as err:
+        raise ParameterError(
+            f"`duration` must be a number of seconds; got {duration!r}"
+        ) from err
+    if not (0.0 < T < math.inf):
+        raise ParameterError(
+            f"`duration` must be positive and finite (> 0 s); got {T:g}"
+        )
+    if t_eval is not None:
+        te = np.array(t_eval, dtype=float).reshape(-1)
+        if te.size == 0 or not np.all(np.isfinite(te)) or np.any(np.diff(te) <= 0):
+            raise ParameterError("`t_eval` must be finite and strictly increasing")
+        if te[0] < 0.0 or te[-1] > T * (1 + 1e-12):
+            raise ParameterError(f"`t_eval` must lie in [0, duration = {T:g}] s")
+        return np.minimum(te, T)
+    try:
+        fs = float(sample_rate)  # type: ignore[arg-type]
+    except (TypeError, ValueError) as err:
+        raise ParameterError(
+            f"`sample_rate` must be a number in Hz; got {sample_rate!r}"
+        ) from err
+    if not (0.0 < fs < math.inf):
+        raise ParameterError(
+            f"`sample_rate` must be positive and finite (> 0 Hz); got {fs:g}"
+        )
+    n = math.floor(T * fs + 1e-9)
+    te = np.arange(n + 1) / fs
+    if te[-1] < T * (1 - 1e-12):
+        te = np.append(te, T)
+    return te
+
+
+def simulate(
+    model: Any,
+    duration: float,
+    *,
+    q0: ArrayLike | None = None,
+    qd0: ArrayLike | None = None,
+    torque: object = None,
+    shafts: str | Sequence[bool] = "free",
+    sample_rate: float = DEFAULT_SAMPLE_RATE,
+    t_eval: ArrayLike | None = None,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
+    max_step: float = math.inf,
+    scenario: str | None = None,
+    progress: bool | Callable[[float], None] = False,
+    n_chunks: int | None = None,
+    raise_on_failure: bool = True,
+    out: str | Path | None = None,
+) -> Solution:
+    """Integrate the arm's equations of motion from ``t = 0`` to ``duration``.
+
+    ``M(q) qdd + h(q, qd) + D qd + K q + g(q) = Q u`` (MODEL.md §4), with held shafts
+    as constraints (``theta_i`` fixed, MODEL.md §5; a held joint with ``sigma = 0``
+    stays free).
+
+    Parameters
+    ----------
+    model : ArmModel
+        From :func:`flexarm.dynamics.assemble_model` (its damping is used).
+    duration : float
+        End time [s], > 0.
+    q0, qd0 : array_like, shape (n_q,), optional
+        Initial coordinates [rad, m] and rates [rad/s, m/s]; default zero (rest).
+        Rates of held shafts must be zero.
+    torque : None, str, array_like, TorqueTable or callable, optional
+        Joint torques [N m] (see :func:`flexarm.simulation.inputs.as_torque`):
+        ``None`` = zero; a spec such as ``"step:0.5:0.1,0"``; n constants; a
+        callable ``u(t, q, qd)`` (integrated by SciPy). Must be zero on held shafts.
+    shafts : "free", "held" or sequence of n bool
+        Which actuator shafts are held (``theta_i`` fixed) rather than free.
+    sample_rate : float
+        Output samples per second [Hz] (the integrator's steps are its own).
+    t_eval : array_like, optional
+        Explicit output times [s] in [0, duration], instead of ``sample_rate``.
+    rtol, atol : float
+        Local error tolerances of each step: ``|err_k| <= atol + rtol |y_k|`` in the
+        RMS norm over the state (rad, m, rad/s, m/s).
+    max_step : float
+        Largest step [s].
+    scenario : str, optional
+        Name of the initial condition for reports (default ``"rest"`` or ``"custom"``).
+    progress : bool or callable
+        ``True``: a progress bar on stderr if it is a terminal and the run takes
+        over a second; a callable gets the simulated time reached.
+    n_chunks : int, optional
+        Pieces the run is integrated in (progress reports); default 100 if
+        ``progress`` else 1.
+    raise_on_failure : bool
+        Raise :class:`SimulationError` on failure (default); else return the
+        partial :class:`Solution` with ``success`` False.
+    out : str or Path, optional
+        Write the CSV (and its sidecar) here, also — partially — on failure.
+
+    Returns
+    -------
+    Solution
+
+    Raises
+    ------
+    ParameterError
+        Bad arguments (lengths of ``q0``/``qd0``, a negative ``duration``, a bad
+        torque spec, ...).
+    SimulationError
+        The integration diverged or failed; ``err.partial`` is the
+        :class:`Solution` up to that point.
+    """
+    from flexarm.dynamics.model import ArmModel
+
+    if not isinstance(model, ArmModel):
+        raise ParameterError(
+            "`model` must be an ArmModel (flexarm.assemble_model); got "
+            f"{type(model).__name__}"
+        )
+    te = _output_times(duration, sample_rate, t_eval)
+    T = float(duration)
+    n, N = model.n_links, model.n_q
+    held = _held_flags(shafts, n)
+    free = np.ascontiguousarray(model.free_mask(held))
+    qv = _initial("q0", q0, N)
+    qdv = _initial("qd0", qd0, N)
+    if np.any(qdv[~free] != 0.0):
+        joints = ", ".join(str(i + 1) for i in np.nonzero(~free)[0])
+        raise ParameterError(f"`qd0` must be zero on the held shafts (joint {joints})")
+    u_in = as_torque(torque, n)
+    if isinstance(u_in, TorqueTable):
+        for i in range(n):
+            if not free[i] and not u_in.is_zero_on(i):
+                raise ParameterError(
+                    f"`torque` on joint {i + 1} has no effect: its shaft is held "
+                    "(theta fixed); give it zero torque or free the shaft"
+                )
+    if scenario is None:
+        scenario = "rest" if q0 is None and qd0 is None else "custom"
+    if isinstance(progress, bool):
+        bar = ProgressBar(0.0, T) if progress else None
+        report = bar
+    else:
+        bar = None
+        report = progress
+    chunks = (100 if report is not None else 1) if n_chunks is None else int(n_chunks)
+    y0 = np.concatenate([qv, qdv])
+    t_wall = time.perf_counter()
+    try:
+        if isinstance(u_in, TorqueTable):
+            res = _run_compiled(
+                model, u_in, free, te, T, y0, rtol, atol, max_step, chunks, report
+            )
+            method = "dop853-numba"
+        else:
+            res = _run_scipy(model, u_in, free, te, T, y0, rtol, atol, max_step, report)
+            method = "scipy-DOP853"
+    finally:
+        if bar is not None:
+            bar.close()
+    wall = time.perf_counter() - t_wall
+    y = res.y.T
+    t = res.t
+    if isinstance(u_in, TorqueTable):
+        u = u_in.evaluate(t).T if t.size else np.zeros((n, 0))
+    else:
+        u = (
+            np.array([u_in(tk, y[:N, k], y[N:, k]) for k, tk in enumerate(t)]).T
+            if t.size
+            else np.zeros((n, 0))
+        )
+    sol = Solution(
+        t=t,
+        q=np.ascontiguousarray(y[:N]),
+        qd=np.ascontiguousarray(y[N:]),
+        u=u.reshape(n, -1),
+        model=model,
+        held=held,
+        free=free,
+        torque=u_in.description,
+        scenario=scenario,
+        rtol=float(rtol),
+        atol=float(atol),
+        method=method,
+        status=res.status,
+        message=res.message,
+        nfev=res.nfev,
+        n_steps=res.n_accepted,
+        n_rejected=res.n_rejected,
+        wall_time=wall,
+    )
+    if out is not None:
+        sol.to_csv(out)
+    if not sol.success and raise_on_failure:
+        raise SimulationError(
+            f"simulation failed at t = {res.t_reached:.6g} s of {T:g} s: {res.message}"
+            + (
+                f"; the {t.size} samples up to then were written to {out}"
+                if out
+                else ""
+            ),
+            partial=sol,
+        )
+    return sol
+
+
+def _run_compiled(
+    model: Any,
+    u_in: TorqueTable,
+    free: np.ndarray,
+    te: FloatArray,
+    T: float,
+    y0: FloatArray,
+    rtol: float,
+    atol: float,
+    max_step: float,
+    chunks: int,
+    report: Callable[[float], None] | None,
+) -> IntegrationResult:
+    stops, start, value, slope = u_in.segments(0.0, T)
+    data = (model.kernel_params, free, start, value, slope)
+    return arm_integrator().run(
+        te,
+        y0,
+        data=data,
+        t_span=(0.0, T),
+        stops=stops,
+        rtol=rtol,
+        atol=atol,
+        max_step=max_step,
+        n_chunks=chunks,
+        callback=report,
+    )
+
+
+def _run_scipy(
+    model: Any,
+    u_in: TorqueFunction,
+    free: np.ndarray,
+    te: FloatArray,
+    T: float,
+    y0: FloatArray,
+    rtol: float,
+    atol: float,
+    max_step: float,
+    report: Callable[[float], None] | None,
+) -> IntegrationResult:
+    from scipy.integrate import DOP853
+
+    from flexarm.dynamics._kernels import forward_dynamics
+
+    N = model.n_q
+    params = model.kernel_params
+
+    def fun(t: float, y: FloatArray) -> FloatArray:
+        q = np.ascontiguousarray(y[:N])
+        qd = np.ascontiguousarray(y[N:])
+        u = u_in(t, q, qd)
+        return np.concatenate([qd, forward_dynamics(q, qd, u, free, params)])
+
+    out = np.full((te.size, y0.size), np.nan)
+    i = 0
+    n_steps = 0
+    status, message = 1, "the end of the time span was reached"
+    solver = DOP853(fun, 0.0, y0, T, rtol=rtol, atol=atol, max_step=max_step)
+    while i < te.size and te[i] <= 0.0:
+        out[i] = y0
+        i += 1
+    with np.errstate(over="ignore", invalid="ignore"):
+        while solver.status == "running":
+            msg = solver.step()
+            if solver.status == "failed" or not np.all(np.isfinite(solver.y)):
+                status = -1 if solver.status == "failed" else -2
+                message = f"{msg}" if msg else "the state became non-finite (diverged)"
+                break
+            n_steps += 1
+            j = i
+            while j < te.size and te[j] <= solver.t:
+                j += 1
+            if j > i:
+                out[i:j] = solver.dense_output()(te[i:j]).T
+                i = j
+            if report is not None:
+                report(float(solver.t))
+    if status == 1 and i < te.size:
+        status, message = -1, "the integrator stopped before the end of the span"
+    return IntegrationResult(
+        t=te[:i].copy(),
+        y=out[:i],
+        status=status,
+        message=message,
+        t_reached=float(solver.t),
+        y_reached=np.array(solver.y),
+        nfev=int(solver.nfev),
+        n_accepted=n_steps,
+        n_rejected=0,
+    )

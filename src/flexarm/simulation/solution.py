@@ -1,0 +1,387 @@
+"""The result of a simulation: time series, derived outputs, CSV export with units."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from flexarm._typing import FloatArray
+
+if TYPE_CHECKING:
+    from flexarm.dynamics.model import ArmModel
+
+__all__ = ["Solution", "contract_columns", "metadata_path"]
+
+
+def contract_columns(n_links: int) -> tuple[str, ...]:
+    """The columns every CSV of :meth:`Solution.to_csv` starts with, in order.
+
+    ``t, theta_1..theta_n, beta_2..beta_n, tip_deflection, tip_x, tip_y, energy``
+    (a contract of the CLI; more columns follow).
+    """
+    return (
+        "t",
+        *(f"theta_{i + 1}" for i in range(n_links)),
+        *(f"beta_{i + 1}" for i in range(1, n_links)),
+        "tip_deflection",
+        "tip_x",
+        "tip_y",
+        "energy",
+    )
+
+
+def metadata_path(csv_path: str | Path) -> Path:
+    """The sidecar of a CSV file: ``run.csv`` -> ``run.meta.json``."""
+    p = Path(csv_path)
+    return p.with_name(p.stem + ".meta.json")
+
+
+def _shafts_label(held: tuple[bool, ...], free: np.ndarray) -> str:
+    n = len(held)
+    if not any(held):
+        return "free"
+    if all(held):
+        soft = [i + 1 for i in range(n) if free[i]]
+        if soft:
+            joints = ",".join(map(str, soft))
+            return f"held (joints {joints} at sigma = 0 swing on their hinge)"
+        return "held"
+    joints = ",".join(str(i + 1) for i in range(n) if held[i])
+    return f"mixed (held: joints {joints})"
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Solution:
+    """Time response of an arm, sampled at the output times.
+
+    Index order of every array is by quantity, then time (like SciPy's ``y``).
+
+    Attributes
+    ----------
+    t : ndarray, shape (n_t,)
+        Sample times [s].
+    q : ndarray, shape (n_q, n_t)
+        Coordinates ``[theta_1..theta_n, delta_11..]`` [rad, m].
+    qd : ndarray, shape (n_q, n_t)
+        Rates [rad/s, m/s].
+    u : ndarray, shape (n, n_t)
+        Input torques at the joints [N m] (not the reactions of held shafts).
+    model : ArmModel
+        The model that was integrated.
+    held : tuple of bool, shape (n,)
+        Joints whose shaft was requested held.
+    free : ndarray of bool, shape (n_q,)
+        Coordinates that were free (a held joint at ``sigma = 0`` stays free).
+    torque : str
+        Description of the torque input (its spec).
+    scenario : str
+        Name of the initial condition (``"paper"``, ``"rest"``, ``"custom"``).
+    rtol, atol : float
+        Tolerances of the integrator.
+    method : str
+        Integrator used (``"dop853-numba"`` or ``"scipy-DOP853"``).
+    status : int
+        1 = success, negative = failure (see ``message``).
+    message : str
+        Integrator status text.
+    nfev, n_steps, n_rejected : int
+        Right-hand-side evaluations, accepted and rejected steps.
+    wall_time : float
+        Wall-clock time of the integration [s].
+    """
+
+    t: FloatArray
+    q: FloatArray
+    qd: FloatArray
+    u: FloatArray
+    model: ArmModel
+    held: tuple[bool, ...]
+    free: np.ndarray
+    torque: str = "zero"
+    scenario: str = "custom"
+    rtol: float = math.nan
+    atol: float = math.nan
+    method: str = "dop853-numba"
+    status: int = 1
+    message: str = ""
+    nfev: int = 0
+    n_steps: int = 0
+    n_rejected: int = 0
+    wall_time: float = 0.0
+    _extra: dict[str, Any] = field(default_factory=dict, repr=False)
+
+    # ------------------------------------------------------------ basics
+    @property
+    def success(self) -> bool:
+        """True if the whole time span was integrated."""
+        return self.status == 1
+
+    @property
+    def n_links(self) -> int:
+        """Number of links n."""
+        return self.model.n_links
+
+    @property
+    def x(self) -> FloatArray:
+        """State ``[q, qd]``, shape (2 n_q, n_t)."""
+        return np.vstack([self.q, self.qd])
+
+    @property
+    def shafts(self) -> str:
+        """``"free"``, ``"held"`` or ``"mixed (...)"``: how the shafts were treated."""
+        return _shafts_label(self.held, self.free)
+
+    @property
+    def damping(self) -> str:
+        """The damping rule of the model (``"none"``, ``"paper"``, ``"modal:ZETA"``)."""
+        return self.model.damping
+
+    def _deltas(self, i: int) -> FloatArray:
+        off = self.n_links + sum(self.model.modes_per_link[:i])
+        return self.q[off : off + self.model.modes_per_link[i]]
+
+    # -------------------------------------------------------- derived outputs
+    @cached_property
+    def link_deflections(self) -> FloatArray:
+        """Tip deflection ``y_i(l_i)`` of every link [m], shape (n, n_t)."""
+        return np.array(
+            [lm.tip_value @ self._deltas(i) for i, lm in enumerate(self.model.modes)]
+        ).reshape(self.n_links, -1)
+
+    @property
+    def tip_deflection(self) -> FloatArray:
+        """Tip deflection of the last link ``y_n(l_n)`` [m], shape (n_t,)."""
+        return self.link_deflections[-1]
+
+    @cached_property
+    def relative_angles(self) -> FloatArray:
+        """``beta_i = theta_i + y_i'(0)`` [rad], shape (n, n_t) — (5)."""
+        return np.array(
+            [
+                self.q[i] + lm.base_slope @ self._deltas(i)
+                for i, lm in enumerate(self.model.modes)
+            ]
+        ).reshape(self.n_links, -1)
+
+    @cached_property
+    def joint_positions(self) -> FloatArray:
+        """Joint and tip positions ``r_1..r_(n+1)`` [m], shape (n + 1, 2, n_t).
+
+        Kinematics (2) of MODEL.md §3, vectorised over time in complex form:
+        ``W_i = exp(i Theta_i) prod_(k<i) (1 + i y_k'(l_k))`` and
+        ``r_(i+1) = r_i + W_i (l_i + i y_i(l_i))``.
+        """
+        n = self.n_links
+        W = np.exp(1j * np.cumsum(self.q[:n], axis=0))  # exp(i Theta_i), (n, n_t)
+        r = np.zeros((n + 1, self.t.size), dtype=complex)
+        stretch = np.ones(self.t.size, dtype=complex)
+        for i, lm in enumerate(self.model.modes):
+            d = self._deltas(i)
+            Wi = W[i] * stretch
+            r[i + 1] = r[i] + Wi * (lm.length + 1j * (lm.tip_value @ d))
+            stretch = stretch * (1.0 + 1j * (lm.tip_slope @ d))
+        return np.stack([r.real, r.imag], axis=1)
+
+    @property
+    def tip_position(self) -> FloatArray:
+        """Tip position ``r_(n+1)`` [m], shape (2, n_t)."""
+        return self.joint_positions[-1]
+
+    @cached_property
+    def kinetic_energy(self) -> FloatArray:
+        """``T = 1/2 qd^T M(q) qd`` [J], shape (n_t,) (MODEL.md §4)."""
+        from flexarm.simulation._arm_rhs import compiled
+
+        if self.t.size == 0:
+            return np.zeros(0)
+        energies = compiled()["kinetic_energies"]
+        return energies(
+            np.ascontiguousarray(self.q),
+            np.ascontiguousarray(self.qd),
+            self.model.kernel_params,
+        )
+
+    @cached_property
+    def potential_energy(self) -> FloatArray:
+        """``V = 1/2 q^T K q`` (+ gravity) [J], shape (n_t,) — (19)."""
+        K = self.model.stiffness_matrix
+        V = 0.5 * np.einsum("it,ij,jt->t", self.q, K, self.q)
+        if self.model.arm.gravity != 0.0:
+            from flexarm.dynamics.energy import gravity_potential
+
+            V = V + np.array(
+                [
+                    gravity_potential(self.q[:, k], self.model.modes, self.model.arm)
+                    for k in range(self.t.size)
+                ]
+            )
+        return V
+
+    @property
+    def energy(self) -> FloatArray:
+        """Total mechanical energy ``T + V`` [J], shape (n_t,)."""
+        return self.kinetic_energy + self.potential_energy
+
+    # --------------------------------------------------------------- tables
+    def columns(self) -> dict[str, tuple[FloatArray, str, str]]:
+        """Every output column: name -> (values (n_t,), unit, description).
+
+        The first columns are the CSV contract ``t, theta_1..theta_n, beta_2..beta_n,
+        tip_deflection, tip_x, tip_y, energy``; then ``kinetic_energy,
+        potential_energy, beta_1, y_i_tip, delta_i_j, theta_i_dot, delta_i_j_dot,
+        u_i``.
+        """
+        n = self.n_links
+        cols: dict[str, tuple[FloatArray, str, str]] = {"t": (self.t, "s", "time")}
+        for i in range(n):
+            cols[f"theta_{i + 1}"] = (self.q[i], "rad", f"shaft angle of joint {i + 1}")
+        beta = self.relative_angles
+        for i in range(1, n):
+            cols[f"beta_{i + 1}"] = (
+                beta[i],
+                "rad",
+                f"relative angle between links {i} and {i + 1}, theta_{i + 1} + "
+                f"y_{i + 1}'(0) (5)",
+            )
+        cols["tip_deflection"] = (
+            self.tip_deflection,
+            "m",
+            f"tip deflection of the last link y_{n}(l_{n})",
+        )
+        tip = self.tip_position
+        cols["tip_x"] = (tip[0], "m", "tip position, base frame X0")
+        cols["tip_y"] = (tip[1], "m", "tip position, base frame Y0")
+        cols["energy"] = (self.energy, "J", "total mechanical energy T + V")
+        cols["kinetic_energy"] = (self.kinetic_energy, "J", "kinetic energy T (18)")
+        cols["potential_energy"] = (
+            self.potential_energy,
+            "J",
+            "potential energy V (19): elastic + coupling springs (+ gravity)",
+        )
+        cols["beta_1"] = (beta[0], "rad", "angle of link 1 base, theta_1 + y_1'(0)")
+        for i in range(n):
+            cols[f"y_{i + 1}_tip"] = (
+                self.link_deflections[i],
+                "m",
+                f"tip deflection of link {i + 1}, y_{i + 1}(l_{i + 1})",
+            )
+        labels = [lab.split(" ")[0] for lab in self.model.coordinate_labels]
+        for k in range(n, self.model.n_q):
+            cols[labels[k]] = (self.q[k], "m", f"modal coordinate {labels[k]}")
+        for k in range(self.model.n_q):
+            unit = "rad/s" if k < n else "m/s"
+            cols[f"{labels[k]}_dot"] = (self.qd[k], unit, f"rate of {labels[k]}")
+        for i in range(n):
+            cols[f"u_{i + 1}"] = (self.u[i], "N m", f"input torque at joint {i + 1}")
+        return cols
+
+    def __getitem__(self, name: str) -> FloatArray:
+        """A column of :meth:`columns` by name, shape (n_t,)."""
+        cols = self.columns()
+        if name not in cols:
+            raise KeyError(f"no column {name!r}; have {', '.join(cols)}")
+        return cols[name][0]
+
+    def metadata(self) -> dict[str, Any]:
+        """Run description and column units, as written to the JSON sidecar."""
+        from flexarm import __version__
+
+        arm = self.model.arm
+        cols = self.columns()
+        return {
+            "flexarm_version": __version__,
+            "arm": arm.name,
+            "n_links": self.n_links,
+            "modes_per_link": list(self.model.modes_per_link),
+            "stiffness": [
+                "inf" if math.isinf(s) else float(s) for s in self.model.joint_stiffness
+            ],
+            "gravity": arm.gravity,
+            "shafts": self.shafts,
+            "held": list(self.held),
+            "damping": self.damping,
+            "torque": self.torque,
+            "scenario": self.scenario,
+            "integrator": self.method,
+            "rtol": self.rtol,
+            "atol": self.atol,
+            "success": self.success,
+            "message": self.message,
+            "t_end": float(self.t[-1]) if self.t.size else None,
+            "nfev": self.nfev,
+            "n_steps": self.n_steps,
+            "n_rejected": self.n_rejected,
+            "columns": {
+                k: {"unit": u, "description": d} for k, (_, u, d) in cols.items()
+            },
+            **self._extra,
+        }
+
+    def to_csv(self, path: str | Path, *, sidecar: bool = True) -> Path:
+        """Write the samples as CSV, with a JSON sidecar of units and run settings.
+
+        Parameters
+        ----------
+        path : str or Path
+            CSV file: a header row of the column names of :meth:`columns`, then one
+            row per sample (``%.10g``).
+        sidecar : bool
+            Also write :func:`metadata_path` ``(path)`` with :meth:`metadata`.
+
+        Returns
+        -------
+        Path
+            The CSV path.
+        """
+        p = Path(path)
+        cols = self.columns()
+        table = (
+            np.column_stack([v for v, _, _ in cols.values()]) if self.t.size else None
+        )
+        with p.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(list(cols))
+            if table is not None:
+                for row in table:
+                    w.writerow([f"{x:.10g}" for x in row])
+        if sidecar:
+            metadata_path(p).write_text(json.dumps(self.metadata(), indent=2) + "\n")
+        return p
+
+    def summary(self) -> str:
+        """A few lines for a terminal: shafts, damping, input, outcome."""
+        sig = ", ".join(
+            "inf" if math.isinf(s) else f"{s:g}" for s in self.model.joint_stiffness
+        )
+        t_end = float(self.t[-1]) if self.t.size else 0.0
+        lines = [
+            f"arm {self.model.arm.name}: {self.n_links} links, modes "
+            f"{list(self.model.modes_per_link)}, sigma = [{sig}] N m/rad",
+            f"shafts: {self.shafts}; damping: {self.damping}; torque: {self.torque}; "
+            f"initial state: {self.scenario}",
+            f"integrator: {self.method}, rtol {self.rtol:g}, atol {self.atol:g}; "
+            f"{self.n_steps} steps, {self.nfev} evaluations, {self.wall_time:.3f} s",
+            f"{'ok' if self.success else 'FAILED'}: {self.message}; {self.t.size} "
+            f"samples to t = {t_end:g} s",
+        ]
+        if self.t.size:
+            e = self.energy
+            lines.append(
+                "tip deflection max |y_n(l_n)| = "
+                f"{np.max(np.abs(self.tip_deflection)):.4g} m; "
+                f"energy {e[0]:.6g} -> {e[-1]:.6g} J"
+            )
+        return "\n".join(lines)
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        """Plot the response (:func:`flexarm.plotting.timeplot.plot_response`)."""
+        from flexarm.plotting.timeplot import plot_response
+
+        return plot_response(self, path=path)
