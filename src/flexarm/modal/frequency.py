@@ -270,13 +270,97 @@ def frequency_determinant(
 
 # ------------------------------------------------------------ Wittrick–Williams
 @numba.njit(cache=True)
-def _inertia2(a: float, b: float, e: float) -> int:  # pragma: no cover - compiled
-    det = a * e - b * b
-    if det < 0.0:
-        return 1
-    if det > 0.0:
-        return 2 if a + e < 0.0 else 0
-    return 1 if a + e < 0.0 else 0
+def _negative_pivots(d: np.ndarray, n: int, det_sign: int) -> int:  # pragma: no cover
+    """Negative eigenvalues of the symmetric ``d[:n, :n]`` (n <= 3), by LDL^T.
+
+    Bunch–Parlett pivoting (1x1 pivot on the largest diagonal when it dominates the
+    largest off-diagonal by ``alpha``, else an indefinite 2x2 block). If
+    ``det_sign`` (+1/-1, an accurate sign of ``det d`` from elsewhere) contradicts the
+    product of the pivots, the smallest 1x1 pivot — the eigenvalue drowned in
+    round-off next to a root — takes the sign that restores it, as does a pivot
+    that cancelled to exactly zero (``det_sign = 0``: no check).
+    """
+    alpha = (1.0 + math.sqrt(17.0)) / 8.0
+    active = np.ones(3, dtype=np.bool_)
+    for i in range(n, 3):
+        active[i] = False
+    left = n
+    neg = 0
+    parity = 1  # product of the signs of the nonzero pivots
+    zeros = 0
+    min_abs = math.inf
+    min_sign = 0
+    while left > 0:
+        kk = -1
+        for i in range(3):
+            if active[i] and (kk < 0 or abs(d[i, i]) > abs(d[kk, kk])):
+                kk = i
+        p, q, omax = -1, -1, 0.0
+        for i in range(3):
+            for t in range(i + 1, 3):
+                if active[i] and active[t] and abs(d[i, t]) > omax:
+                    p, q, omax = i, t, abs(d[i, t])
+        if left == 1 or abs(d[kk, kk]) >= alpha * omax:
+            piv = d[kk, kk]
+            if piv < 0.0:
+                neg += 1
+                parity = -parity
+            elif piv == 0.0:
+                zeros += 1
+            if piv != 0.0 and abs(piv) < min_abs:
+                min_abs = abs(piv)
+                min_sign = -1 if piv < 0.0 else 1
+            active[kk] = False
+            left -= 1
+            if piv != 0.0:
+                for i in range(3):
+                    for t in range(3):
+                        if active[i] and active[t]:
+                            d[i, t] -= d[i, kk] * d[kk, t] / piv
+        else:
+            a, b, e = d[p, p], d[p, q], d[q, q]
+            det = a * e - b * b  # < 0: the block is indefinite
+            neg += 1
+            parity = -parity
+            active[p] = False
+            active[q] = False
+            left -= 2
+            for i in range(3):
+                for t in range(3):
+                    if active[i] and active[t]:
+                        x_i, y_i = d[i, p], d[i, q]
+                        x_t, y_t = d[p, t], d[q, t]
+                        d[i, t] -= (e * x_i * x_t - b * (x_i * y_t + y_i * x_t)
+                                    + a * y_i * y_t) / det  # fmt: skip
+    if det_sign != 0:
+        if zeros == 1:  # an exactly cancelled pivot takes the sign det requires
+            if parity != det_sign:
+                neg += 1
+        elif zeros == 0 and parity != det_sign and min_sign != 0:
+            neg += -1 if min_sign < 0 else 1
+    return neg
+
+
+@numba.njit(cache=True)
+def _assemble(
+    s: float,
+    d_tt: float,
+    d_tv: float,
+    d_tT: float,
+    d_vv: float,
+    d_vT: float,
+    d_TT: float,
+) -> np.ndarray:  # pragma: no cover - compiled
+    """3x3 array on (theta0, vL, thetaL); for ``s = inf`` the 2x2 on (vL, thetaL)."""
+    d = np.zeros((3, 3))
+    if math.isinf(s):
+        d[0, 0], d[0, 1], d[1, 0], d[1, 1] = d_vv, d_vT, d_vT, d_TT
+    else:
+        d[0, 0], d[1, 1], d[2, 2] = d_tt, d_vv, d_TT
+        d[0, 1] = d[1, 0] = d_tv
+        d[0, 2] = d[2, 0] = d_tT
+        d[1, 2] = d[2, 1] = d_vT
+    return d
 
 
 @numba.njit(cache=True)
@@ -343,54 +427,14 @@ def _count_small(
     k_vT = 0.5 * (kel[2, 3] + kel[3, 2]) - w4 * c
     k_TT = kel[3, 3] - w4 * j
     if math.isinf(s):
-        neg = _inertia2(k_vv, k_vT, k_TT)
+        neg = _negative_pivots(_assemble(s, 0.0, 0.0, 0.0, k_vv, k_vT, k_TT), 2, 0)
     else:
-        neg = _inertia3(k_tt + s, k_tv, k_tT, k_vv, k_vT, k_TT)
+        d = _assemble(s, k_tt + s, k_tv, k_tT, k_vv, k_vT, k_TT)
+        neg = _negative_pivots(d, 3, 0)
     n = neg  # J0 = 0 below pi
     if s == 0.0:
         n -= 1
     return n
-
-
-@numba.njit(cache=True)
-def _inertia3(
-    d00: float, d01: float, d02: float, d11: float, d12: float, d22: float
-) -> int:  # pragma: no cover - compiled
-    """Negative eigenvalues of a symmetric 3x3 (Bunch–Parlett pivoting)."""
-    d = np.empty((3, 3))
-    d[0, 0] = d00
-    d[0, 1] = d[1, 0] = d01
-    d[0, 2] = d[2, 0] = d02
-    d[1, 1] = d11
-    d[1, 2] = d[2, 1] = d12
-    d[2, 2] = d22
-    alpha = (1.0 + math.sqrt(17.0)) / 8.0
-    kk = 0
-    for m in range(1, 3):
-        if abs(d[m, m]) > abs(d[kk, kk]):
-            kk = m
-    p, q = 0, 1
-    omax = abs(d[0, 1])
-    if abs(d[0, 2]) > omax:
-        p, q, omax = 0, 2, abs(d[0, 2])
-    if abs(d[1, 2]) > omax:
-        p, q, omax = 1, 2, abs(d[1, 2])
-    if abs(d[kk, kk]) >= alpha * omax:
-        if d[kk, kk] == 0.0:
-            return 0
-        r0 = 0 if kk != 0 else 1
-        r1 = 2 if kk != 2 else 1
-        piv = d[kk, kk]
-        a = d[r0, r0] - d[r0, kk] * d[kk, r0] / piv
-        b = d[r0, r1] - d[r0, kk] * d[kk, r1] / piv
-        f = d[r1, r1] - d[r1, kk] * d[kk, r1] / piv
-        return (1 if piv < 0.0 else 0) + _inertia2(a, b, f)
-    r = 3 - p - q
-    a, b, f = d[p, p], d[p, q], d[q, q]
-    det = a * f - b * b
-    x, y = d[p, r], d[q, r]
-    quad = (f * x * x - 2.0 * b * x * y + a * y * y) / det
-    return 1 + (1 if d[r, r] - quad < 0.0 else 0)
 
 
 @numba.njit(cache=True)
@@ -422,10 +466,16 @@ def _count_large(
     k_vv = (cw * th + sw) / den - omega * mu
     k_vT = -sw * th / den - omega * omega * c
     k_TT = k_tt - omega**3 * j
+    # det of this matrix is F(Omega) (s / Omega + 1) / den with F the bounded
+    # frequency function: its sign is known accurately even next to a pole
+    f = _fast_function(omega, s, mu, j, c)
+    det_sign = 0 if f == 0.0 else (1 if (f > 0.0) == (den > 0.0) else -1)
     if math.isinf(s):
-        neg = _inertia2(k_vv, k_vT, k_TT)
+        d = _assemble(s, 0.0, 0.0, 0.0, k_vv, k_vT, k_TT)
+        neg = _negative_pivots(d, 2, det_sign)
     else:
-        neg = _inertia3(k_tt + s / omega, k_tv, k_tT, k_vv, k_vT, k_TT)
+        d = _assemble(s, k_tt + s / omega, k_tv, k_tT, k_vv, k_vT, k_TT)
+        neg = _negative_pivots(d, 3, det_sign)
     n = j0 + neg
     if s == 0.0:
         n -= 1
@@ -574,10 +624,15 @@ def count_roots_below(
 
 
 # ----------------------------------------------------------------------- roots
-def _polish(lo: float, hi: float, s: float, mu: float, j: float, c: float) -> float:
-    """The single root in (lo, hi]: regula falsi on the frequency function.
+def _polish(
+    lo: float, hi: float, clo: int, s: float, mu: float, j: float, c: float
+) -> float:
+    """The single root in (lo, hi) given ``clo`` roots below ``lo``.
 
-    Falls back to bisection on the count if the function shows no sign change.
+    Regula falsi on the frequency function, accepted only if the count confirms it
+    (``clo`` roots just below, ``clo + 1`` just above); otherwise — no sign change,
+    or a function value drowned in round-off (e.g. a huge rank-one tip body) —
+    bisection on the count, which stays exact.
     """
     if hi <= _SMALL:
 
@@ -590,21 +645,25 @@ def _polish(lo: float, hi: float, s: float, mu: float, j: float, c: float) -> fl
             return float(_fast_function(w, s, mu, j, c))
 
     flo, fhi = f(lo), f(hi)
-    if flo == 0.0:
-        return lo
+    r = math.nan
     if fhi == 0.0:
-        return hi
-    if (flo < 0.0) != (fhi < 0.0):
+        r = hi
+    elif flo != 0.0 and (flo < 0.0) != (fhi < 0.0):
         if hi > _SMALL:
-            return float(_illinois(lo, hi, flo, fhi, s, mu, j, c))
-        return float(brentq(f, lo, hi, xtol=1e-300, rtol=4.0 * np.finfo(float).eps))
-    # no sign change (a root of even order in the determinant): bisect on the count
-    k = _count(lo, s, mu, j, c)
+            r = float(_illinois(lo, hi, flo, fhi, s, mu, j, c))
+        else:
+            r = float(brentq(f, lo, hi, xtol=1e-300, rtol=4.0 * np.finfo(float).eps))
+    if lo < r <= hi:
+        below, above = r * (1.0 - 1e-12), r * (1.0 + 1e-12)
+        if (below <= lo or _count(below, s, mu, j, c) == clo) and (
+            above >= hi or _count(above, s, mu, j, c) == clo + 1
+        ):
+            return r
     for _ in range(2200):
         mid = 0.5 * (lo + hi)
         if mid in (lo, hi):
             break
-        if _count(mid, s, mu, j, c) > k:
+        if _count(mid, s, mu, j, c) > clo:
             hi = mid
         else:
             lo = mid
@@ -697,7 +756,7 @@ def solve_frequency_equation(
     while stack:
         lo, hi, clo, chi = stack.pop()
         if chi - clo == 1:
-            roots.append(_polish(lo, hi, s, mu, j, c))
+            roots.append(_polish(lo, hi, clo, s, mu, j, c))
             continue
         mid = 0.5 * (lo + hi)
         if mid <= lo or mid >= hi:
