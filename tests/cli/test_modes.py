@@ -292,3 +292,54 @@ def test_plot_mode_shapes_panels_and_labels() -> None:
             y = np.asarray(ln.get_ydata())
             assert abs(y[0]) < 1e-12
             np.testing.assert_allclose(y[-1], lm.tip_value[j], rtol=1e-12)
+
+
+# ------------------------------------------------------------------ whole arm
+@pytest.fixture(scope="module")
+def fe_table1() -> dict[str, np.ndarray]:
+    """Second method: whole-arm finite elements, Richardson-extrapolated [Hz]."""
+    from flexarm.models import tekweme_two_link
+    from flexarm.validation.arm_fe import arm_frequencies_fe_converged
+
+    out = {}
+    for shafts in ("held", "free"):
+        conv = arm_frequencies_fe_converged(
+            tekweme_two_link(), shafts=shafts, n_modes=2, n_elements=(8, 16)
+        )
+        out[shafts] = np.asarray(conv.extrapolated) / (2 * math.pi)
+    return out
+
+
+def test_whole_arm_held_matches_finite_elements(capsys, fe_table1) -> None:
+    report = _json_run(capsys, [str(TEKWEME), "--whole-arm", "--modes", "4"])
+    whole = report["whole_arm"]
+    assert whole["shafts"] == "held"  # the default
+    f = np.asarray(whole["frequencies_hz"])
+    assert f.size == 8  # 4 modes per link, both joint angles held
+    # measured: 1.001252, 4.912495 Hz vs FE 1.001252, 4.912492 (Rayleigh-Ritz: >=)
+    np.testing.assert_allclose(f[:2], fe_table1["held"], rtol=1e-5)
+    assert np.all(f[:2] >= fe_table1["held"] * (1 - 1e-7))
+
+
+def test_whole_arm_free_has_two_zero_modes_first(capsys, fe_table1) -> None:
+    report = _json_run(
+        capsys, [str(TEKWEME), "--whole-arm", "--shafts", "free", "--modes", "4"]
+    )
+    whole = report["whole_arm"]
+    assert whole["shafts"] == "free"
+    f = np.asarray(whole["frequencies_hz"])
+    assert f.size == 10
+    # MODEL.md §5: with free shafts the arm is a mechanism, two zero-frequency modes
+    assert list(f[:2]) == [0.0, 0.0]
+    assert np.all(f[2:] > 1.0)
+    # measured with 4 modes per link: 20.022, 22.282 Hz vs FE 20.013, 22.231 Hz; the
+    # truncated modal model converges from above (MODEL.md §5)
+    np.testing.assert_allclose(f[2:4], fe_table1["free"], rtol=5e-3)
+    assert np.all(f[2:4] >= fe_table1["free"] * (1 - 1e-7))
+
+
+def test_whole_arm_table(capsys) -> None:
+    assert main(["modes", str(TEKWEME), "--whole-arm", "--shafts", "free"]) == 0
+    out = capsys.readouterr().out
+    assert "whole arm, shafts free" in out
+    assert "0.0000, 0.0000," in out
