@@ -326,6 +326,13 @@ def test_bad_input(kwargs, field):
         arm_fe_model(table1(150.0), **kwargs)
 
 
+def test_gravity_is_rejected():
+    import dataclasses
+
+    with pytest.raises(ParameterError, match="`gravity`"):
+        arm_fe_model(dataclasses.replace(table1(150.0), gravity=9.81))
+
+
 def test_bad_mode_count_and_output_name():
     model = arm_fe_model(table1(150.0), n_elements=2)
     with pytest.raises(ParameterError, match="`n_modes`"):

@@ -25,19 +25,31 @@ from flexarm.validation.fe_response import (
     fit_sines,
     paper_initial_displacement,
 )
+from flexarm.validation.study import (
+    FrequencyConvergence,
+    ResponseComparison,
+    ValidationStudy,
+    frequency_convergence,
+    response_comparison,
+    validation_study,
+)
 
 __all__ = [
     "ArmFEModel",
     "ArmFEModes",
     "FEResponse",
+    "FrequencyConvergence",
     "MeshConvergence",
+    "ResponseComparison",
     "SineFit",
+    "ValidationStudy",
     "arm_fe_model",
     "arm_frequencies_fe_converged",
     "arm_modes_fe",
     "beam_matrices",
     "fe_response",
     "fit_sines",
+    "frequency_convergence",
     "hermite_mass_matrix",
     "hermite_stiffness_matrix",
     "link_frequencies_converged",
@@ -45,5 +57,7 @@ __all__ = [
     "lowest_eigenpairs",
     "observed_order",
     "paper_initial_displacement",
+    "response_comparison",
     "richardson_extrapolate",
+    "validation_study",
 ]

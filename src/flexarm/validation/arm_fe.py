@@ -240,6 +240,11 @@ def arm_fe_model(
     """
     if not isinstance(arm, ArmDescription):
         raise ParameterError("`arm` must be an ArmDescription")
+    if arm.gravity != 0.0:
+        raise ParameterError(
+            "`gravity` must be 0 for the FE reference (horizontal plane, no "
+            f"prestress); got {arm.gravity:g}"
+        )
     case = _check_shafts(shafts)
     n = arm.n_links
     th = _check_theta(theta_ref, n)

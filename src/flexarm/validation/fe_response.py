@@ -244,7 +244,7 @@ def fe_response(
 # ------------------------------------------------------------------- signals
 @dataclass(frozen=True, kw_only=True)
 class SineFit:
-    """Least-squares fit ``y ~ c0 + c1 t + sum_k A_k cos(w_k t + p_k)``.
+    """Least-squares fit ``y ~ c0 + c1 t + c2 t^2 + sum_k A_k cos(w_k t + p_k)``.
 
     Attributes
     ----------
@@ -255,7 +255,8 @@ class SineFit:
     phase : ndarray, shape (k,)
         ``p_k`` [rad] in (-pi, pi].
     offset, trend : float
-        ``c0`` [unit] and ``c1`` [unit/s].
+        ``c0`` [unit] and ``c1`` [unit/s], value and slope of the trend at the
+        first sample.
     rms_residual : float
         Root-mean-square residual [unit].
     """
@@ -278,14 +279,17 @@ class SineFit:
         return float(math.remainder(ph, 2.0 * math.pi))
 
 
-def _fft_peaks(t: FloatArray, y: FloatArray, count: int) -> FloatArray:
+def _fft_peaks(t: FloatArray, y: FloatArray, count: int, w_min: float) -> FloatArray:
     dt = float(np.mean(np.diff(t)))
-    yy = (y - np.mean(y)) * np.hanning(y.size)
+    tau = t - t[0]
+    trend = np.polynomial.polynomial.polyfit(tau, y, 2)
+    yy = (y - np.polynomial.polynomial.polyval(tau, trend)) * np.hanning(y.size)
     n_fft = 16 * int(2 ** math.ceil(math.log2(y.size)))
     spec = np.abs(np.fft.rfft(yy, n_fft))
     freqs = 2.0 * math.pi * np.fft.rfftfreq(n_fft, dt)
     interior = (spec[1:-1] > spec[:-2]) & (spec[1:-1] >= spec[2:])
     idx = np.nonzero(interior)[0] + 1
+    idx = idx[freqs[idx] > w_min]
     idx = idx[np.argsort(spec[idx])[::-1]][:count]
     return np.asarray(freqs[idx], dtype=float)
 
@@ -296,11 +300,13 @@ def fit_sines(
     n_sines: int = 3,
     omega0: ArrayLike | None = None,
 ) -> SineFit:
-    """Fit a sum of sinusoids (plus offset and linear trend) to a signal.
+    """Fit a sum of sinusoids (plus a quadratic trend) to a signal.
 
     Variable projection: for trial frequencies the amplitudes follow by linear
     least squares; the frequencies are refined by :func:`scipy.optimize.least_squares`
-    from ``omega0`` or from the largest peaks of a Hann-windowed, zero-padded FFT.
+    from ``omega0`` or from the largest peaks of a Hann-windowed, zero-padded FFT of
+    the detrended signal. Frequencies are kept above 1.5 cycles per record (slower
+    motion, e.g. a mechanism drifting, goes into the trend).
 
     Parameters
     ----------
@@ -331,8 +337,11 @@ def fit_sines(
         raise ParameterError(f"`n_sines` must be an integer in [1, 8]; got {n_sines!r}")
     if np.ptp(yy) == 0.0:
         raise ParameterError("`y` is constant: there is no oscillation to fit")
+    t0 = tt[0]
+    tau = tt - t0
+    w_min = 2.0 * math.pi * 1.5 / max(float(tau[-1]), 1e-300)
     guess = (
-        _fft_peaks(tt, yy, n_sines)
+        _fft_peaks(tt, yy, n_sines, w_min)
         if omega0 is None
         else np.asarray(omega0, dtype=float).reshape(-1)
     )
@@ -341,11 +350,10 @@ def fit_sines(
             "`omega0` must hold positive frequencies [rad/s] (or `y` has no spectral "
             "peak)"
         )
-    t0 = tt[0]
-    tau = tt - t0
+    guess = np.maximum(guess, 1.0001 * w_min)
 
     def design(w: FloatArray) -> FloatArray:
-        cols = [np.ones_like(tau), tau]
+        cols = [np.ones_like(tau), tau, tau * tau]
         for wk in w:
             cols += [np.cos(wk * tau), np.sin(wk * tau)]
         return np.column_stack(cols)
@@ -356,11 +364,16 @@ def fit_sines(
         return A @ coef - yy
 
     sol = scipy.optimize.least_squares(
-        residual, guess, x_scale=guess, xtol=1e-14, ftol=1e-14
+        residual,
+        guess,
+        x_scale=guess,
+        bounds=(w_min, np.inf),
+        xtol=1e-14,
+        ftol=1e-14,
     )
     w = np.abs(sol.x)
     coef, *_ = np.linalg.lstsq(design(w), yy, rcond=None)
-    c, s = coef[2::2], coef[3::2]
+    c, s = coef[3::2], coef[4::2]
     amp = np.hypot(c, s)
     # a cos(w tau) + b sin(w tau) = A cos(w t + p) with tau = t - t0
     phase = np.arctan2(-s, c) - w * t0
@@ -369,7 +382,7 @@ def fit_sines(
         omega=w[order],
         amplitude=amp[order],
         phase=np.array([math.remainder(p, 2.0 * math.pi) for p in phase[order]]),
-        offset=float(coef[0] - coef[1] * t0),
+        offset=float(coef[0]),
         trend=float(coef[1]),
         rms_residual=float(np.sqrt(np.mean(sol.fun**2))),
     )
