@@ -352,3 +352,13 @@ def test_dump_to_file_round_trip(tmp_path: Path) -> None:
     assert path.read_text() == text
     assert "stiffness = inf" in text
     assert load_arm(path) == arm
+
+
+@pytest.mark.parametrize(
+    "name", ['a "quoted" \\ name', "tab\tnew\nline", "del\x7f\x01", "é 😀"]
+)
+def test_names_with_special_characters_round_trip(name: str) -> None:
+    import dataclasses
+
+    arm = dataclasses.replace(tekweme_two_link(), name=name)
+    assert load_arm_text(dump_arm(arm)) == arm

@@ -31,7 +31,6 @@ file are collected and reported in one `ConfigError`.
 
 from __future__ import annotations
 
-import json
 import math
 import tomllib
 from collections.abc import Callable, Mapping
@@ -404,9 +403,23 @@ def load_arm(path: str | Path) -> ArmDescription:
     return arm_from_mapping(data, source=str(p))
 
 
+def _toml_string(text: str) -> str:
+    """A TOML basic string; control characters (incl. DEL) as escapes."""
+    out = []
+    for ch in text:
+        code = ord(ch)
+        if ch in {'"', "\\"}:
+            out.append("\\" + ch)
+        elif code < 0x20 or code == 0x7F:
+            out.append(f"\\u{code:04x}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
 def _fmt(x: float | int | str) -> str:
     if isinstance(x, str):
-        return json.dumps(x, ensure_ascii=False)
+        return _toml_string(x)
     if isinstance(x, int) and not isinstance(x, bool):
         return str(x)
     if math.isinf(x):
