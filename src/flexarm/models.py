@@ -5,6 +5,7 @@ from __future__ import annotations
 from importlib import resources
 
 from flexarm.description import ArmDescription
+from flexarm.exceptions import ParameterError
 from flexarm.io.arm_file import load_arm
 
 __all__ = [
@@ -16,7 +17,13 @@ __all__ = [
 
 
 def preset_names() -> tuple[str, ...]:
-    """Names of the shipped presets, sorted (file stems of ``io/presets/*.toml``)."""
+    """Names of the shipped presets.
+
+    Returns
+    -------
+    tuple of str
+        File stems of ``flexarm/io/presets/*.toml``, sorted.
+    """
     folder = resources.files("flexarm.io") / "presets"
     return tuple(
         sorted(
@@ -28,8 +35,23 @@ def preset_names() -> tuple[str, ...]:
 
 
 def preset_path(name: str) -> str:
-    """Path of the preset file ``name`` (see `preset_names`)."""
-    from flexarm.exceptions import ParameterError
+    """Path of a shipped preset file.
+
+    Parameters
+    ----------
+    name : str
+        One of `preset_names`.
+
+    Returns
+    -------
+    str
+        Path of the TOML file (readable with `flexarm.io.load_arm`).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown ``name``.
+    """
 
     names = preset_names()
     if name not in names:

@@ -428,7 +428,20 @@ def _fmt(x: float | int | str) -> str:
 
 
 def arm_to_mapping(arm: ArmDescription) -> dict[str, Any]:
-    """The canonical arm-file mapping of ``arm`` (mass as ``linear_density``)."""
+    """The canonical arm-file mapping of ``arm``.
+
+    Parameters
+    ----------
+    arm : ArmDescription
+        The arm.
+
+    Returns
+    -------
+    dict
+        Keys as in the arm-file schema (module docstring), mass as
+        ``linear_density`` [kg/m], every optional key written out; the inverse of
+        `arm_from_mapping`.
+    """
     overrides = arm.tip_load_overrides or (None,) * arm.n_links
     links = []
     for link, tip in zip(arm.links, overrides, strict=True):
