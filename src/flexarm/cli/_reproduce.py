@@ -6,6 +6,7 @@ import argparse
 import sys
 import time
 
+from flexarm.study.figures import FIGURE_FORMATS
 from flexarm.study.reproduce import DEFAULT_DURATION, reproduce
 
 __all__ = ["add_args", "run"]
@@ -50,6 +51,11 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--quiet", "-q", action="store_true", help="no progress display on stderr"
     )
+    parser.add_argument(
+        "--no-figures",
+        action="store_true",
+        help="tables and report only (faster); figures are not drawn",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -74,7 +80,12 @@ def run(args: argparse.Namespace) -> int:
             sys.stderr.flush()
 
     result = reproduce(
-        args.out, arm, duration=args.duration, damping=args.damping, progress=progress
+        args.out,
+        arm,
+        duration=args.duration,
+        damping=args.damping,
+        formats=() if args.no_figures else FIGURE_FORMATS,
+        progress=progress,
     )
     print(
         f"flexarm reproduce: {len(result.files)} files written to {result.out} "

@@ -25,10 +25,7 @@ from flexarm.dynamics.assemble import assemble_model
 from flexarm.exceptions import ParameterError
 from flexarm.study.table2 import format_stiffness
 
-__all__ = ["ZERO_FREQUENCY_HZ", "WholeArmTable", "whole_arm_table"]
-
-#: Frequencies below this are counted as rigid-body (mechanism) modes [Hz].
-ZERO_FREQUENCY_HZ: float = 1e-6
+__all__ = ["WholeArmTable", "whole_arm_table"]
 
 _N_SHOWN = 3
 
@@ -100,11 +97,9 @@ class WholeArmTable:
                         )
 
 
-def _nonzero(freqs: FloatArray) -> tuple[FloatArray, int]:
-    f = np.sort(np.asarray(freqs, dtype=float))
-    zero = int(np.count_nonzero(f < ZERO_FREQUENCY_HZ))
-    rest = f[f >= ZERO_FREQUENCY_HZ][:_N_SHOWN]
-    return np.concatenate([rest, np.full(_N_SHOWN - rest.size, np.nan)]), zero
+def _padded(freqs: FloatArray) -> FloatArray:
+    rest = np.asarray(freqs, dtype=float)[:_N_SHOWN]
+    return np.concatenate([rest, np.full(_N_SHOWN - rest.size, np.nan)])
 
 
 def whole_arm_table(
@@ -137,7 +132,8 @@ def whole_arm_table(
             model = assemble_model(arm.with_stiffness(s).with_modes(m), damping="none")
             for shafts in ("held", "free"):
                 res = whole_arm_modes(model, shafts=shafts)
-                out[shafts][a, b], zeros[shafts][a, b] = _nonzero(res.frequencies_hz)
+                out[shafts][a, b] = _padded(res.elastic_frequencies_hz)
+                zeros[shafts][a, b] = res.n_zero
     return WholeArmTable(
         stiffnesses=sig,
         modes=ms,

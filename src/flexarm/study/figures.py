@@ -177,7 +177,7 @@ def time_response_figure(
                 )  # type: ignore[arg-type]
             ax.set_ylabel(ylabel)
             ax.set_title(panel_title)
-            ax.legend(loc="upper right", ncols=2)
+            ax.legend(loc="best", ncols=2)
         fig.axes[-1].set_xlabel("Time t [s]")
         fig.suptitle(title)
     return fig

@@ -1,8 +1,9 @@
 """The study's report (``report.md``, and ``report.html`` from the same content).
 
-Every number in the report is read from the :class:`~flexarm.study.reproduce.StudyResult`;
-the conclusions (which reading of "released" reproduces the paper, how far the tables
-differ) are computed, not written in advance.
+Every number in the report is read from the study's result
+(:class:`~flexarm.study.reproduce.StudyResult`); the conclusions (which reading of
+"released" reproduces the paper, how far the tables differ) are computed, not
+written in advance.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from flexarm._typing import FloatArray
 from flexarm.modal.tip_loads import tip_loads
 from flexarm.study.paper import PAPER_TIP_DEFLECTION
 from flexarm.study.table2 import format_stiffness
@@ -37,6 +39,8 @@ def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
 
 
 def _image(name: str, files: Sequence[Path], caption: str) -> list[str]:
+    if not any(p.stem == name for p in files):
+        return [f"*{caption}* (Not drawn in this run.)", ""]
     png = Path(f"{name}.png")
     vector = [p for p in files if p.stem == name and p.suffix in (".svg", ".pdf")]
     shown = png if png in files else (vector[0] if vector else Path(f"{name}.svg"))
@@ -86,8 +90,8 @@ def _parameters(res: StudyResult) -> list[str]:
         rows,
     )
     out.append(
-        f"Payload: m_p = {arm.payload.mass:g} kg, J_p = {arm.payload.inertia:g} kg m^2. "
-        "Normalisation (16) with P_i = m_i."
+        f"Payload: m_p = {arm.payload.mass:g} kg, "
+        f"J_p = {arm.payload.inertia:g} kg m^2. Normalisation (16) with P_i = m_i."
     )
     out.append("")
     tips = tip_loads(arm)
@@ -118,19 +122,20 @@ def _method(res: StudyResult) -> list[str]:
         f"{res.arm.links[0].modes} assumed modes per link, integrated by DOP853 for "
         f"{res.duration:g} s. Damping: **{res.damping}**"
         + (
-            " (the paper's rule D_jj = 0.1 sqrt(K_jj) on the modal coordinates, zero on "
-            "the joints; a modal damping ratio of about 0.05/sqrt(P_i) ~ 0.12)."
+            " (the paper's rule D_jj = 0.1 sqrt(K_jj) on the modal coordinates, "
+            "zero on the joints; a modal damping ratio of about 0.05/sqrt(P_i) ~ 0.12)."
             if res.damping == "paper"
             else "."
         ),
         f"* Initial state (MODEL.md §5): arm stretched, theta = 0, link 1 statically "
         f"deflected by a tip force to y_1(l_1) = {PAPER_TIP_DEFLECTION:g} m "
-        "(delta_1 = K_1^-1 phi_1(l_1) F), link 2 undeformed, beta_2 = 0, all rates zero.",
+        "(delta_1 = K_1^-1 phi_1(l_1) F), link 2 undeformed, beta_2 = 0, "
+        "all rates zero.",
         "* Two readings of the release, both simulated and labelled: **shafts held** "
         "(theta_i fixed by the actuators; at sigma = 0 a held shaft leaves its link "
         "hinged) and **shafts free** (u = 0, massless shafts).",
-        "* Whole-arm frequencies: the linearised arm about the stretched configuration, "
-        "held and free, for several numbers of assumed modes.",
+        "* Whole-arm frequencies: the linearised arm about the stretched "
+        "configuration, held and free, for several numbers of assumed modes.",
         "",
     ]
 
@@ -154,12 +159,14 @@ def _table2(res: StudyResult) -> list[str]:
         rows.append(
             [
                 label,
-                f"{100 * np.nanmin(dev[:, b]):.1f} - {100 * np.nanmax(dev[:, b]):.1f} %",
+                f"{100 * np.nanmin(dev[:, b]):.1f} - "
+                f"{100 * np.nanmax(dev[:, b]):.1f} %",
                 f"{np.nanmax(rdev[:, b]):.4f}",
             ]
         )
     out += _table(
-        ["frequency", "|deviation| from paper", "max |ratio - paper ratio|"], rows
+        ["frequency", "abs. deviation from paper", "max abs. (ratio - paper ratio)"],
+        rows,
     )
     rising = bool(np.all(np.diff(t.computed_hz, axis=0) > 0))
     prising = bool(np.all(np.diff(t.paper_hz, axis=0) > 0))
@@ -207,15 +214,16 @@ def _fits(res: StudyResult) -> list[str]:
             "M_L [kg] printed -> fitted",
             "J_L [kg m^2] printed -> fitted",
             "clamped row matched",
-            "max |dev.| mode 1, elastic rows",
-            "max |dev.| mode 2, elastic rows",
+            "max abs. dev., mode 1, elastic rows",
+            "max abs. dev., mode 2, elastic rows",
         ],
         rows,
     )
     worst = max(float(np.max(np.abs(f.relative_deviation))) for f in res.fits)
+    rows_sig = ", ".join(format_stiffness(float(s)) for s in res.fits[0].stiffnesses)
     out.append(
         f"With tip loads fitted to the clamped row alone, (13) reproduces the paper's "
-        f"sigma = {', '.join(format_stiffness(float(s)) for s in res.fits[0].stiffnesses)} "
+        f"sigma = {rows_sig} "
         f"rows to within {100 * worst:.1f} %: the paper's sigma dependence is that of "
         "(13), and its offset from Table 1 lies in tip-load parameters (payload and "
         "distal masses and inertias) that the paper does not print."
@@ -263,6 +271,14 @@ def _release(res: StudyResult) -> list[str]:
         ["sigma [N m/rad]", "shafts held: tip frequencies [Hz]", "shafts free [Hz]"],
         rows,
     )
+    out.append(
+        "Frequencies are the largest peaks of the zero-padded amplitude spectrum "
+        "(flexarm.analysis.spectrum) above two periods per record; a heavily damped "
+        "response has broad peaks, so the undamped whole-arm frequencies below are the "
+        "sharper statement. With shafts held and sigma = inf, beta_2 = theta_2 + "
+        "y_2'(0) is identically zero (held shaft, clamped base)."
+    )
+    out.append("")
     out.append("Data: [release_summary.csv](release_summary.csv).")
     out.append("")
     out += _verdict(res)
@@ -283,8 +299,14 @@ def _verdict(res: StudyResult) -> list[str]:
         + (
             "With the **shafts held** the first whole-arm frequency rises with sigma "
             f"({', '.join(f'{v:.3f}' for v in held1)} Hz for sigma = "
-            f"{', '.join(format_stiffness(float(s)) for s in sig)}): this reading "
-            "reproduces the paper's conclusion."
+            f"{', '.join(format_stiffness(float(s)) for s in sig)})"
+            + (
+                ", and so does the dominant frequency of the simulated tip deflection "
+                f"({', '.join(_f(v, '.3f') for v in _dominant(res, 'held'))} Hz)"
+                if bool(np.all(np.diff(_dominant(res, "held")) > 0))
+                else ""
+            )
+            + ": this reading reproduces the paper's conclusion."
             if held_rising
             else "With the shafts held the first whole-arm frequency does not rise "
             "monotonically with sigma here."
@@ -293,25 +315,43 @@ def _verdict(res: StudyResult) -> list[str]:
     out.append("")
     spread = w.spread("free")
     hspread = w.spread("held")
-    mrow = ", ".join(
-        f"{m} modes: {100 * s:.1f} %" for m, s in zip(w.modes, spread, strict=True)
-    )
+
+    def row(values: FloatArray) -> str:
+        return ", ".join(
+            f"{m} modes: {100 * v:.2g} %" for m, v in zip(w.modes, values, strict=True)
+        )
+
     zeros = sorted(set(int(z) for z in w.free_zero[finite].ravel()))
+    shrinking = bool(np.all(np.diff(spread) < 0)) and spread[-1] < 0.1 * hspread[-1]
+    held_converged = bool(np.ptp(hspread) < 0.05 * hspread[-1])
+    sim_free = _dominant(res, "free")
     out.append(
         "With the **shafts free** (u = 0) and massless shafts the coupling springs "
         "carry no torque, each link swings on its hinge whatever sigma, and the arm is "
-        f"a mechanism ({', '.join(map(str, zeros))} zero-frequency modes found). The "
-        "sigma dependence that remains is an artefact of truncating the assumed modes "
-        "(the clamped-type modes of a sigma > 0 link need many terms to represent a "
-        "hinged link): the spread (max - min)/max of the first free frequency over "
-        f"sigma is {mrow}, shrinking as modes are added, while with held shafts it is "
-        + ", ".join(
-            f"{m} modes: {100 * s:.1f} %" for m, s in zip(w.modes, hspread, strict=True)
-        )
-        + ", converged. The free reading therefore cannot support the paper's "
-        "conclusion: in the converged model the released free arm does not depend on "
-        "sigma at all."
+        f"a mechanism ({', '.join(map(str, zeros))} zero-frequency modes found). "
+        "The spread (max - min)/max of the first non-zero free frequency over sigma is "
+        f"{row(spread)}; with held shafts it is {row(hspread)}."
     )
+    out.append("")
+    if shrinking and held_converged:
+        out.append(
+            "The free spread shrinks as modes are added while the held one has "
+            "converged: the sigma dependence of the free arm is an artefact of "
+            "truncating the assumed modes (modes with a restrained base need many "
+            "terms to represent a hinged link), not physics. The simulated free curves "
+            f"of Figs 7-8 ({res.arm.links[0].modes} modes per link) show that "
+            "artefact: their dominant tip frequencies "
+            f"({', '.join(_f(v, '.2f') for v in sim_free)} Hz) and the offset at "
+            "which beta_2 settles vary with sigma. The free reading therefore cannot "
+            "support the paper's conclusion: converged, the released free arm does "
+            "not depend on sigma."
+        )
+    else:
+        out.append(
+            "Here the free spread does not shrink clearly with the number of modes "
+            "(or the held one has not converged); no conclusion is drawn from the free "
+            "case."
+        )
     out.append("")
     return out
 
@@ -323,8 +363,8 @@ def _static(res: StudyResult) -> list[str]:
         "Checked for every run: the simulated initial state against the static "
         "deflection computed independently (delta_1 = K_1^-1 phi_1(l_1) F), the "
         "initial rates, beta_2(0), and how far link 1 has moved from its static shape "
-        "after release (max over x and over the window of |y_1(x, t) - "
-        "y_1,static(x)|, relative to the 0.01 m tip deflection).",
+        "after release (max over x and over the window of abs(y_1(x, t) - "
+        "y_1,static(x)), relative to the 0.01 m tip deflection).",
         "",
     ]
     windows = [w.t for w in res.releases[0].early]
@@ -332,8 +372,8 @@ def _static(res: StudyResult) -> list[str]:
         "shafts",
         "sigma",
         "y_1(l_1, 0) [m]",
-        "|y_1(x,0) - static| [m]",
-        "max |qd(0)|",
+        "max_x abs(y_1(x,0) - static) [m]",
+        "max abs(qd(0))",
         "beta_2(0) [rad]",
         *(f"shape dev. within {1e3 * t:g} ms" for t in windows),
     ]
@@ -351,21 +391,55 @@ def _static(res: StudyResult) -> list[str]:
             ]
         )
     out += _table(head, rows)
-    worst = {
-        t: max(r.early[k].shape_deviation for r in res.releases)
-        for k, t in enumerate(windows)
-    }
-    out.append(
-        "At t = 0 the simulated deflection is the static one and every rate is zero "
-        "(to round-off). After release the shape leaves the static one quadratically "
-        "in time (zero initial rate): over all runs it stays within "
-        + ", ".join(
-            f"{100 * v:.2g} % over the first {1e3 * t:g} ms" for t, v in worst.items()
+    out += _static_summary(res, windows)
+    return out
+
+
+def _static_summary(res: StudyResult, windows: Sequence[float]) -> list[str]:
+    init_err = max(r.initial_static_error for r in res.releases)
+    init_rate = max(r.initial_rate for r in res.releases)
+    init_beta = max(abs(r.initial_relative_angle) for r in res.releases)
+    out = [
+        "At t = 0 the simulated deflection is the static one "
+        f"(largest difference {init_err:.1g} m), every rate is zero "
+        f"(largest {init_rate:.1g}) and beta_2(0) = {init_beta:.1g} rad.",
+        "",
+    ]
+    for shafts in SHAFT_CASES:
+        runs = [r for r in res.releases if r.shafts == shafts]
+        worst = [
+            max(r.early[k].shape_deviation for r in runs) for k in range(len(windows))
+        ]
+        text = ", ".join(
+            f"{100 * v:.2g} % by {1e3 * t:g} ms"
+            for t, v in zip(windows, worst, strict=True)
         )
-        + " of the initial tip deflection. The paper's remark holds for the first "
-        "milliseconds, and only there."
+        line = f"Shafts {shafts}: link 1 stays within {text} of its static shape"
+        if len(windows) >= 2 and worst[0] > 0 and worst[1] > 0:
+            p = math.log(worst[1] / worst[0]) / math.log(windows[1] / windows[0])
+            line += (
+                f"; it departs as t^{p:.2f} over the first {1e3 * windows[1]:g} ms "
+                "(t^2 is a start from rest with finite acceleration)"
+            )
+        out += [line + ".", ""]
+    worst_of = {
+        sh: max(r.early[-1].shape_deviation for r in res.releases if r.shafts == sh)
+        for sh in SHAFT_CASES
+    }
+    first_free = max(
+        r.early[0].shape_deviation for r in res.releases if r.shafts == "free"
     )
-    out.append("")
+    if worst_of["held"] < 0.01 < worst_of["free"]:
+        out.append(
+            "With the shafts held the remark holds: over the first "
+            f"{1e3 * windows[-1]:g} ms the released link stays within "
+            f"{100 * worst_of['held']:.2g} % of its static shape, leaving it at the "
+            "pace of the first whole-arm mode. With the shafts free the springs cannot "
+            "keep the static deflection (a massless free shaft transmits no torque): "
+            "link 1 unloads as a hinged beam through its high modes, "
+            f"{100 * first_free:.2g} % away after {1e3 * windows[0]:g} ms."
+        )
+        out.append("")
     return out
 
 
@@ -431,12 +505,15 @@ def render_markdown(res: StudyResult, files: Sequence[Path]) -> str:
     lines.append("")
     lines += ["## Figs 7-8: the released arm", "", *_release(res)]
     lines += ["## Whole-arm frequencies, shafts held and free", "", *_whole_arm(res)]
-    if any(p.stem == "fig_dimensionless" for p in res.files):
-        lines += ["## Dimensionless frequencies", ""]
+    lines += ["## Dimensionless frequencies (the paper's future work)", ""]
+    for i in range(res.arm.n_links):
         lines += _image(
-            "fig_dimensionless",
+            f"fig_dimensionless_link{i + 1}",
             res.files,
-            "Omega = beta l against s = sigma l / EI, hinge to clamp.",
+            f"Link {i + 1}: Omega = beta l of the first modes against "
+            "s = sigma l / EI, "
+            "from the hinge (left) to the clamp (right), with this link's tip groups; "
+            "the study's stiffnesses are marked (dash-dotted).",
         )
     for note in res.notes:
         lines += [f"Note: {note}", ""]

@@ -149,7 +149,8 @@ def reproduce(
     convergence_modes : sequence of int
         Modes per link of the whole-arm convergence table (free vs held shafts).
     formats : sequence of str
-        Figure formats (``"svg"``, ``"pdf"``, ``"png"``).
+        Figure formats (``"svg"``, ``"pdf"``, ``"png"``); empty = tables and report
+        only, no figures.
     progress : callable, optional
         ``progress(step, n_steps, message)``, called before each step.
 
@@ -184,8 +185,11 @@ def reproduce(
     damping_name = kind if kind != "modal" else f"modal:{zeta:g}"
     formats = tuple(formats)
     bad = [f for f in formats if f not in ("svg", "pdf", "png")]
-    if not formats or bad:
-        raise ParameterError(f"`formats` must be among svg, pdf, png; got {formats!r}")
+    if bad or len(set(formats)) != len(formats):
+        raise ParameterError(
+            f"`formats` must be distinct among svg, pdf, png; got {formats!r}"
+        )
+    draw = bool(formats)
     sig = tuple(float(s) for s in stiffnesses)
 
     n_steps = 6 + 2 * len(sig)
@@ -211,9 +215,9 @@ def reproduce(
         written += [Path("table2.csv"), Path("table2.md")]
         fits = fit_paper_tip_loads(arm, table)
 
-        step("Figs 3-6: mode shapes")
+        step("Figs 3-6: mode shapes" + ("" if draw else " (not drawn)"))
         by_sigma = [(s, modal_analysis(arm.with_stiffness(s))) for s in sig]
-        for i in range(arm.n_links):
+        for i in range(arm.n_links if draw else 0):
             for j in range(min(2, arm.links[i].modes)):
                 fig = figures.mode_shape_figure(
                     [(s, modes[i]) for s, modes in by_sigma], link=i + 1, mode=j + 1
@@ -244,11 +248,21 @@ def reproduce(
         _write_release_csv(stage / "release_summary.csv", releases)
         written.append(Path("release_summary.csv"))
 
-        step("Figs 7-8: figures")
-        _release_figures(releases, save)
+        step("Figs 7-8: figures" + ("" if draw else " (not drawn)"))
+        if draw:
+            _release_figures(releases, save)
 
-        step("Dimensionless frequency plot")
-        notes = _dimensionless_figure(arm, save)
+        step(
+            "Dimensionless frequencies (hinge to clamp)"
+            + ("" if draw else " (not drawn)")
+        )
+        notes: tuple[str, ...] = ()
+        if draw:
+            _dimensionless_figures(arm, sig, save)
+        else:
+            notes = (
+                "Figures were not drawn in this run (no figure format requested).",
+            )
 
         step("Report")
         result = StudyResult(
@@ -323,16 +337,31 @@ def _release_figures(releases: Sequence[ReleaseRun], save: Callable) -> None:
     )
 
 
-def _dimensionless_figure(arm: ArmDescription, save: Callable) -> tuple[str, ...]:
-    try:
-        from flexarm.plotting import dimensionless as dimensionless_plot
-    except ImportError:
-        return (
-            "The dimensionless plot (flexarm.plotting.dimensionless) is not available.",
+def _dimensionless_figures(
+    arm: ArmDescription, stiffnesses: Sequence[float], save: Callable
+) -> None:
+    """Omega = beta l against s = sigma l / EI per link, the study's s marked."""
+    from flexarm.modal.analysis import dimensionless_groups
+    from flexarm.modal.tip_loads import tip_loads
+    from flexarm.plotting.dimensionless import plot_dimensionless_frequencies
+
+    for i, (link, tip) in enumerate(zip(arm.links, tip_loads(arm), strict=True)):
+        _, mu, j, c = dimensionless_groups(link, math.inf, tip)
+        fig = plot_dimensionless_frequencies(
+            3,
+            mu,
+            j,
+            c,
+            n_points=61,
+            title=f"Link {i + 1}: Omega = beta l against s = sigma l / EI "
+            f"(mu = {mu:.3g}, j = {j:.3g}, c = {c:.3g})",
         )
-    fig = dimensionless_plot.plot_dimensionless(arm)  # type: ignore[attr-defined]
-    save(fig, "fig_dimensionless")
-    return ()
+        middle = fig.axes[1]
+        for sigma in stiffnesses:
+            if math.isfinite(sigma) and sigma > 0:
+                s = sigma * link.length / link.flexural_rigidity
+                middle.axvline(s, color="0.4", linewidth=0.6, linestyle="-.")
+        save(fig, f"fig_dimensionless_link{i + 1}")
 
 
 def _write_release_csv(path: Path, releases: Sequence[ReleaseRun]) -> None:

@@ -15,7 +15,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexarm._typing import FloatArray
+from flexarm.description import ArmDescription
+from flexarm.dynamics.assemble import assemble_model
 from flexarm.dynamics.model import ArmModel
+from flexarm.exceptions import ParameterError
+from flexarm.simulation.scenarios import static_tip_deflection_state
+from flexarm.simulation.simulate import simulate
 
 __all__ = [
     "SHAFT_CASES",
@@ -112,3 +117,111 @@ def static_deflection(model: ArmModel, tip_deflection: float) -> FloatArray:
     a = lm.tip_value
     shape = np.linalg.solve(lm.modal_stiffness, a)
     return np.asarray(tip_deflection * shape / float(a @ shape), dtype=float)
+
+
+def _link1_shapes(model: ArmModel, n_points: int = 101) -> FloatArray:
+    lm = model.modes[0]
+    x = np.linspace(0.0, lm.length, n_points)
+    return lm.shape(x)  # (m_1, n_points)
+
+
+def release_run(
+    arm: ArmDescription,
+    *,
+    shafts: str,
+    duration: float,
+    sample_time: float,
+    damping: str = "paper",
+    tip_deflection: float = 0.01,
+    n_frequencies: int = 2,
+) -> ReleaseRun:
+    """Simulate the paper's release (MODEL.md §5) for one arm and one shaft case.
+
+    Parameters
+    ----------
+    arm : ArmDescription
+        The arm, with the coupling stiffness already set.
+    shafts : {"held", "free"}
+        Shafts held by the actuators (theta fixed) or free (u = 0).
+    duration : float
+        Simulated time [s].
+    sample_time : float
+        Output sample time [s] (uniform; the integrator's steps are its own).
+    damping : str
+        Damping rule of the model (MODEL.md §4).
+    tip_deflection : float
+        Initial static tip deflection of link 1 [m].
+    n_frequencies : int
+        Dominant tip frequencies to report.
+
+    Returns
+    -------
+    ReleaseRun
+    """
+    if shafts not in SHAFT_CASES:
+        raise ParameterError(f"`shafts` must be 'held' or 'free'; got {shafts!r}")
+    model = assemble_model(arm, damping=damping)
+    q0, qd0 = static_tip_deflection_state(model, link=0, deflection=tip_deflection)
+    sol = simulate(
+        model,
+        duration,
+        q0=q0,
+        qd0=qd0,
+        shafts=shafts,
+        sample_rate=1.0 / sample_time,
+        scenario="paper",
+    )
+    # The first milliseconds, finely sampled (a second, short run of the same problem).
+    t_end = min(EARLY_WINDOWS[-1], duration)
+    early_sol = simulate(
+        model,
+        t_end,
+        q0=q0,
+        qd0=qd0,
+        shafts=shafts,
+        t_eval=np.linspace(0.0, t_end, 201),
+        scenario="paper",
+    )
+    n = model.n_links
+    m1 = model.modes_per_link[0]
+    phi = _link1_shapes(model)
+    static = static_deflection(model, tip_deflection) @ phi
+    y1 = early_sol.q[n : n + m1].T @ phi  # (n_t, n_points)
+    y_tip0 = float(early_sol.link_deflections[0, 0])
+    dev_shape = np.max(np.abs(y1 - static[None, :]), axis=1) / abs(y_tip0)
+    dev_tip = np.abs(early_sol.link_deflections[0] - y_tip0) / abs(y_tip0)
+    early = tuple(
+        EarlyWindow(
+            t=w,
+            shape_deviation=float(np.max(dev_shape[early_sol.t <= w * (1 + 1e-9)])),
+            tip_deviation=float(np.max(dev_tip[early_sol.t <= w * (1 + 1e-9)])),
+        )
+        for w in EARLY_WINDOWS
+        if w <= t_end * (1 + 1e-9)
+    )
+    tip = np.asarray(sol.tip_deflection, dtype=float)
+    freqs = _dominant(sol.t, tip, n_frequencies)
+    return ReleaseRun(
+        stiffness=float(model.joint_stiffness[0]),
+        shafts=shafts,
+        damping=model.damping,
+        t=np.asarray(sol.t, dtype=float),
+        relative_angle=np.asarray(sol.relative_angles[1], dtype=float),
+        tip_deflection=tip,
+        tip_frequencies_hz=freqs,
+        initial_tip_deflection=float(sol.link_deflections[0, 0]),
+        initial_static_error=float(np.max(np.abs(y1[0] - static))),
+        initial_rate=float(np.max(np.abs(sol.qd[:, 0]))),
+        initial_relative_angle=float(sol.relative_angles[1, 0]),
+        early=early,
+        nfev=int(sol.nfev + early_sol.nfev),
+    )
+
+
+def _dominant(t: FloatArray, y: FloatArray, n: int) -> FloatArray:
+    # Peaks below two periods per record are drift (free shafts: a mechanism), not
+    # vibration; they are left out.
+    from flexarm.analysis.spectrum import dominant_frequencies
+
+    f_min = 2.0 / float(t[-1] - t[0])
+    return np.asarray(dominant_frequencies(t, y, n_peaks=n, f_min=f_min), dtype=float)

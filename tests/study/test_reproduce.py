@@ -1,0 +1,124 @@
+"""The whole study: tables read back from disk against independent values, valid
+figures, determinism. Fast mode: short simulations (the full run is a slow test)."""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from flexarm.study.paper import PAPER_STIFFNESSES, PAPER_TABLE2_HZ
+from flexarm.study.reproduce import reproduce
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+FAST = {"duration": 0.2, "convergence_modes": (2, 3)}
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("study") / "results"
+    return reproduce(out, **FAST)
+
+
+def read_csv(path):
+    with open(path, newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_table2_csv_against_closed_form(study, reference_frequencies):
+    # Source: roots of the paper's (13)-(15) (erratum applied) by brentq, Table 1
+    # typed in (tests/study/conftest.py); the paper's Table 2 for the paper column.
+    rows = read_csv(study.out / "table2.csv")
+    assert len(rows) == 16
+    labels = ("f11", "f12", "f21", "f22")
+    for a, sigma in enumerate(PAPER_STIFFNESSES):
+        expected = reference_frequencies(sigma)
+        clamped = reference_frequencies(math.inf)
+        for b, label in enumerate(labels):
+            (row,) = [
+                r
+                for r in rows
+                if float(r["stiffness_Nm_per_rad"]) == sigma and r["frequency"] == label
+            ]
+            np.testing.assert_allclose(
+                float(row["computed_Hz"]), expected[b], rtol=1e-8
+            )
+            np.testing.assert_allclose(float(row["paper_Hz"]), PAPER_TABLE2_HZ[a, b])
+            np.testing.assert_allclose(
+                float(row["relative_deviation"]),
+                expected[b] / PAPER_TABLE2_HZ[a, b] - 1.0,
+                rtol=1e-6,
+            )
+            np.testing.assert_allclose(
+                float(row["computed_ratio_to_clamped"]),
+                expected[b] / clamped[b],
+                rtol=1e-8,
+            )
+            np.testing.assert_allclose(
+                float(row["paper_ratio_to_clamped"]),
+                PAPER_TABLE2_HZ[a, b] / PAPER_TABLE2_HZ[3, b],
+                rtol=1e-9,
+            )
+
+
+def test_every_figure_is_a_valid_image(study):
+    names = [
+        "fig_mode_shape_phi11",
+        "fig_mode_shape_phi12",
+        "fig_mode_shape_phi21",
+        "fig_mode_shape_phi22",
+        "fig7_relative_angle",
+        "fig8_tip_displacement",
+    ]
+    for name in names:
+        png = study.out / f"{name}.png"
+        svg = study.out / f"{name}.svg"
+        assert png.read_bytes()[:8] == PNG_SIGNATURE, name
+        root = ET.parse(svg).getroot()
+        assert root.tag.endswith("svg"), name
+    report = (study.out / "report.md").read_text(encoding="utf-8")
+    for name in names:
+        assert f"({name}.png)" in report
+    assert (
+        (study.out / "report.html")
+        .read_text(encoding="utf-8")
+        .startswith("<!DOCTYPE html>")
+    )
+    # nothing left over from the staging directory
+    assert [p.name for p in study.out.parent.iterdir()] == ["results"]
+
+
+def test_release_starts_from_the_static_deflection(study):
+    # MODEL.md §5: y_1(l_1, 0) = 0.01 m, beta_2(0) = 0, rates zero, for both cases.
+    rows = read_csv(study.out / "release_summary.csv")
+    assert {r["shafts"] for r in rows} == {"held", "free"}
+    assert len(rows) == 2 * len(PAPER_STIFFNESSES)
+    for r in rows:
+        np.testing.assert_allclose(
+            float(r["initial_tip_deflection_m"]), 0.01, rtol=1e-12
+        )
+        assert abs(float(r["initial_rate"])) < 1e-12
+        assert abs(float(r["initial_relative_angle_rad"])) < 1e-12
+        assert float(r["initial_static_error_m"]) < 1e-12
+
+
+def test_second_run_gives_the_same_numbers(study, tmp_path):
+    # the numbers do not depend on drawing; the second run skips the figures
+    again = reproduce(tmp_path / "again", formats=(), **FAST)
+    for name in ("table2.csv", "release_summary.csv", "whole_arm_frequencies.csv"):
+        assert (again.out / name).read_text() == (study.out / name).read_text(), name
+
+
+@pytest.mark.slow
+def test_full_study_under_a_minute(tmp_path):
+    start = time.perf_counter()
+    res = reproduce(tmp_path / "results")
+    elapsed = time.perf_counter() - start
+    assert elapsed < 60.0
+    # MODEL.md §5: held shafts, the tip frequency rises with sigma.
+    held = [res.release("held", s).tip_frequencies_hz[0] for s in PAPER_STIFFNESSES]
+    assert np.all(np.diff(held) > 0)
