@@ -40,7 +40,6 @@ import math
 
 import numba
 import numpy as np
-from scipy.optimize import brentq
 
 from flexarm._typing import FloatArray
 from flexarm.exceptions import ModalAnalysisError, ParameterError
@@ -652,6 +651,8 @@ def _polish(
         if hi > _SMALL:
             r = float(_illinois(lo, hi, flo, fhi, s, mu, j, c))
         else:
+            from scipy.optimize import brentq  # only for roots below Omega = 1
+
             r = float(brentq(f, lo, hi, xtol=1e-300, rtol=4.0 * np.finfo(float).eps))
     if lo < r <= hi:
         below, above = r * (1.0 - 1e-12), r * (1.0 + 1e-12)
