@@ -86,6 +86,19 @@ def test_weak_spring_approaches_hinge(tip):
     np.testing.assert_allclose(weak[1:], hinge, rtol=1e-6)
 
 
+@pytest.mark.parametrize("s", [1e-14, 1e-30])
+def test_rigid_rotation_limit_keeps_full_precision(s):
+    # Omega_1^4 = s / J_pin (1 + O(Omega^4)): exact to round-off for tiny s
+    mu, j, c = 0.8, 0.05, 0.1
+    weak = solve_frequency_equation(2, s, mu, j, c)
+    np.testing.assert_allclose(
+        weak[0], (s / (1 / 3 + mu + j + 2 * c)) ** 0.25, rtol=1e-13
+    )
+    np.testing.assert_allclose(
+        weak[1], solve_frequency_equation(1, 0.0, mu, j, c), rtol=1e-13
+    )
+
+
 def test_limits_are_exact_not_large_numbers():
     # inf and 0 are the clamped/pinned characteristic equations themselves; finite
     # s never reaches them and a huge finite s is still (slightly) below the clamp

@@ -173,7 +173,7 @@ def _rows(
         at0, at1 = _krylov_values(omega)
         # in xi-derivatives: phi''(0) - s phi'(0) = 0, tip rows with Omega^4
         w4 = omega**4
-        a = 1.0 / (1.0 + s) if math.isfinite(s) else 0.0
+        a, b = (1.0 / (1.0 + s), s / (1.0 + s)) if math.isfinite(s) else (0.0, 1.0)
         t2, t0 = w4 * j, w4 * c
         t3 = w4 * mu
         sc2 = 1.0 / (1.0 + t2 + abs(t0))
@@ -183,14 +183,17 @@ def _rows(
     else:
         at0, at1 = _stable_values(omega)
         # in u-derivatives psi_k = phi^(k) / Omega^k (module docstring)
-        a = omega / (omega + s) if math.isfinite(s) else 0.0
+        if math.isfinite(s):
+            a, b = omega / (omega + s), s / (omega + s)
+        else:
+            a, b = 0.0, 1.0
         t2, t0 = omega**3 * j, omega**2 * c
         t3 = omega * mu
         sc2 = 1.0 / (1.0 + t2 + abs(t0))
         sc3 = 1.0 / (1.0 + t3 + abs(t0))
         r2 = [sc2 * (at1[2][i] - t2 * at1[1][i] - t0 * at1[0][i]) for i in range(4)]
         r3 = [sc3 * (at1[3][i] + t3 * at1[0][i] + t0 * at1[1][i]) for i in range(4)]
-    r1 = [a * at0[2][i] - (1.0 - a) * at0[1][i] for i in range(4)]
+    r1 = [a * at0[2][i] - b * at0[1][i] for i in range(4)]
     return [list(at0[0]), r1, r2, r3]
 
 
@@ -425,11 +428,16 @@ def _count_small(
     k_vv = kel[2, 2] - w4 * mu
     k_vT = 0.5 * (kel[2, 3] + kel[3, 2]) - w4 * c
     k_TT = kel[3, 3] - w4 * j
+    # det of this matrix has the sign of -_small_function (no pole below Omega = 1),
+    # which is accurate even where s and Omega^4 are tiny
+    f_bc = _small_function(omega, s, mu, j, c)
+    det_sign = 0 if f_bc == 0.0 else (-1 if f_bc > 0.0 else 1)
     if math.isinf(s):
-        neg = _negative_pivots(_assemble(s, 0.0, 0.0, 0.0, k_vv, k_vT, k_TT), 2, 0)
+        d = _assemble(s, 0.0, 0.0, 0.0, k_vv, k_vT, k_TT)
+        neg = _negative_pivots(d, 2, det_sign)
     else:
         d = _assemble(s, k_tt + s, k_tv, k_tT, k_vv, k_vT, k_TT)
-        neg = _negative_pivots(d, 3, 0)
+        neg = _negative_pivots(d, 3, det_sign)
     n = neg  # J0 = 0 below pi
     if s == 0.0:
         n -= 1
@@ -518,9 +526,53 @@ def _fast_function(
         + q * (sw - cw * th)
         - 2.0 * c * w2 * (cw * th + sw)
     )
-    a = 1.0 if math.isinf(s) else s / (s + omega)
+    a, b = (1.0, 0.0) if math.isinf(s) else (s / (s + omega), omega / (s + omega))
     scale = (1.0 + omega * mu + w2 * abs(c)) * (1.0 + w3 * j + w2 * abs(c))
-    return (a * d1 + (1.0 - a) * d2) / scale
+    return (a * d1 + b * d2) / scale
+
+
+@numba.njit(cache=True)
+def _small_function(
+    omega: float, s: float, mu: float, j: float, c: float
+) -> float:  # pragma: no cover - compiled
+    """Frequency function for ``Omega < 1``: the boundary determinant in the
+    Krylov–Duncan basis divided by ``Omega^4``.
+
+    Same matrix as ``_rows(..., small=True)``; its first row is ``[1, 0, 0, 0]``, so
+    the determinant is the 3x3 minor of the other rows on columns 1..3. Three of
+    those entries are ``O(Omega^4)``; their factor ``Omega^4`` is taken out
+    analytically so that the rigid-rotation balance ``s ~ Omega^4 J`` keeps full
+    relative precision however small ``s`` is.
+    """
+    w4 = omega**4
+    f = np.empty(4)
+    for i in range(4):
+        term = 1.0
+        for m in range(2, i + 1):
+            term /= m
+        total = term
+        for k in range(1, _KRYLOV_TERMS):
+            nn = 4 * k + i
+            term *= w4 / ((nn - 3) * (nn - 2) * (nn - 1) * nn)
+            total += term
+        f[i] = total
+    f0, f1, f2, f3 = f[0], f[1], f[2], f[3]
+    # weights of phi''(0) and -phi'(0): 1 / (1 + s) and s / (1 + s), divided by Omega^4
+    if math.isinf(s):
+        a, b4 = 0.0, 1.0 / w4
+    else:
+        a, b4 = 1.0 / (1.0 + s), s / ((1.0 + s) * w4)
+    t2, t0, t3 = w4 * j, w4 * c, w4 * mu
+    sc = 1.0 / ((1.0 + t2 + abs(t0)) * (1.0 + t3 + abs(t0)))
+    r2_1 = f0 - t2 * f1 - t0 * f2
+    r2_2 = f1 - t2 * f2 - t0 * f3
+    r3_2 = f0 + t3 * f3 + t0 * f2
+    g2 = f3 - j * f0 - c * f1  # r2_0 / Omega^4
+    h0 = f2 + mu * f1 + c * f0  # r3_0 / Omega^4
+    h1 = f3 + mu * f2 + c * f1  # r3_1 / Omega^4
+    m1 = r2_1 * r3_2 - r2_2 * w4 * h1
+    m2 = g2 * r3_2 - r2_2 * h0
+    return sc * (-b4 * m1 - a * m2)
 
 
 @numba.njit(cache=True)
@@ -533,8 +585,12 @@ def _illinois(
     mu: float,
     j: float,
     c: float,
+    small: bool,
 ) -> float:  # pragma: no cover - compiled
-    """Root of ``_fast_function`` in [lo, hi] given a sign change.
+    """Root of the frequency function in [lo, hi] given a sign change.
+
+    ``small`` selects the Krylov–Duncan determinant (``Omega < 1``) instead of the
+    bounded closed form.
 
     Illinois regula falsi, with a bisection step whenever the bracket has not halved
     over the last three steps; stops at a bracket of a few ulps.
@@ -558,7 +614,10 @@ def _illinois(
             x = 0.5 * (a + b)
             if not (a < x < b):
                 break
-        fx = _fast_function(x, s, mu, j, c)
+        if small:
+            fx = _small_function(x, s, mu, j, c)
+        else:
+            fx = _fast_function(x, s, mu, j, c)
         if fx == 0.0:
             return x
         if (fx < 0.0) == (fa < 0.0):
@@ -633,33 +692,23 @@ def _polish(
     or a function value drowned in round-off (e.g. a huge rank-one tip body) —
     bisection on the count, which stays exact.
     """
-    if hi <= _SMALL:
-
-        def f(w: float) -> float:
-            return _det4(_rows(w, s, mu, j, c, small=True))
-
-    else:
-
-        def f(w: float) -> float:
-            return float(_fast_function(w, s, mu, j, c))
-
-    flo, fhi = f(lo), f(hi)
+    small = hi <= _SMALL
+    fn = _small_function if small else _fast_function
+    flo, fhi = float(fn(lo, s, mu, j, c)), float(fn(hi, s, mu, j, c))
     r = math.nan
     if fhi == 0.0:
         r = hi
     elif flo != 0.0 and (flo < 0.0) != (fhi < 0.0):
-        if hi > _SMALL:
-            r = float(_illinois(lo, hi, flo, fhi, s, mu, j, c))
-        else:
-            from scipy.optimize import brentq  # only for roots below Omega = 1
-
-            r = float(brentq(f, lo, hi, xtol=1e-300, rtol=4.0 * np.finfo(float).eps))
+        r = float(_illinois(lo, hi, flo, fhi, s, mu, j, c, small))
     if lo < r <= hi:
-        below, above = r * (1.0 - 1e-12), r * (1.0 + 1e-12)
-        if (below <= lo or _count(below, s, mu, j, c) == clo) and (
-            above >= hi or _count(above, s, mu, j, c) == clo + 1
-        ):
-            return r
+        # the count resolves a root to ~1e-12 relative in general, less where the
+        # dynamic stiffness is ill-conditioned (s -> 0 with Omega -> 0): widen
+        for delta in (1e-12, 1e-9, 1e-6):
+            below, above = r * (1.0 - delta), r * (1.0 + delta)
+            if (below <= lo or _count(below, s, mu, j, c) == clo) and (
+                above >= hi or _count(above, s, mu, j, c) == clo + 1
+            ):
+                return r
     for _ in range(2200):
         mid = 0.5 * (lo + hi)
         if mid in (lo, hi):
