@@ -111,6 +111,17 @@ class FrequencyConvergence:
         """``f_AM / f_FE - 1`` [-], shape (len(modes), k)."""
         return self.assumed_modes / self.reference[None, :] - 1.0
 
+    def converged_modes(self, n_frequencies: int = 2) -> int:
+        """Fewest modes keeping the first ``n_frequencies`` within 0.1 % (else 1 %).
+
+        Falls back to the largest count in :attr:`modes` if neither is reached.
+        """
+        for tol in (1e-3, 1e-2):
+            reach = self.modes_to_reach(tol)[:n_frequencies]
+            if all(r is not None for r in reach):
+                return max(r for r in reach if r is not None)
+        return self.modes[-1]
+
     def modes_to_reach(self, tolerance: float) -> list[int | None]:
         """Fewest modes per link from which each frequency stays within ``tolerance``.
 
@@ -436,6 +447,7 @@ class ValidationStudy:
             {
                 "shafts": r.shafts,
                 "modes": r.modes,
+                "tip_deflection_m": r.tip_deflection,
                 "output": r.output,
                 "f_fe_hz": r.reference_dominant / (2 * math.pi),
                 "f_am_hz": r.simulated_fit.dominant_frequency / (2 * math.pi),
@@ -501,13 +513,14 @@ class ValidationStudy:
             lines += [
                 "## Release scenario (MODEL.md §5), simulation vs FE",
                 "",
-                "| shafts | modes | output | f FE [Hz] | f sim [Hz] | f err | peak err "
-                "| phase diff at end [rad] | rms diff |",
-                "|---|---|---|---|---|---|---|---|---|",
+                "| shafts | modes | y1(l1) [m] | output | f FE [Hz] | f sim [Hz] "
+                "| f err "
+                "| peak err | phase diff at end [rad] | rms diff |",
+                "|---|---|---|---|---|---|---|---|---|---|",
             ]
             for r in self.responses:
                 lines.append(
-                    f"| {r.shafts} | {r.modes} | {r.output} | "
+                    f"| {r.shafts} | {r.modes} | {r.tip_deflection:g} | {r.output} | "
                     f"{r.reference_dominant / (2 * math.pi):.5g} | "
                     f"{r.simulated_fit.dominant_frequency / (2 * math.pi):.5g} | "
                     f"{r.frequency_error:+.2e} | {r.amplitude_error:+.2e} | "
@@ -632,6 +645,7 @@ def validation_study(
     responses: bool = True,
     response_modes: Sequence[int] | None = None,
     duration: float = 5.0,
+    small_amplitude: float | None = 1e-4,
 ) -> ValidationStudy:
     """Frequency convergence and release responses of ``arm`` for each shaft case.
 
@@ -648,9 +662,14 @@ def validation_study(
     responses : bool, optional
         Also run the release scenario (needs joint 1 ``sigma > 0``).
     response_modes : sequence of int, optional
-        Mode counts simulated; default ``(2, modes_max)``.
+        Mode counts simulated; default 2 and the converged count of each shaft case
+        (:meth:`FrequencyConvergence.converged_modes`).
     duration : float, optional
         Length of the release runs [s].
+    small_amplitude : float or None, optional
+        Also run the largest of the mode counts from a tip deflection this small
+        [m] (linear regime): what remains of a difference at 0.01 m and vanishes
+        here is the simulation's nonlinearity, not a modelling error. None: skip.
 
     Returns
     -------
@@ -667,12 +686,22 @@ def validation_study(
     }
     runs: list[ResponseComparison] = []
     if responses and arm.joints[0].stiffness > 0.0:
-        counts = (
-            sorted({min(2, m_max), m_max})
-            if response_modes is None
-            else list(response_modes)
-        )
         for c in cases:
+            counts = (
+                sorted({min(2, m_max), freqs[c].converged_modes()})
+                if response_modes is None
+                else [_check_modes_max(m) for m in response_modes]
+            )
             for m in counts:
                 runs.append(response_comparison(arm, m, shafts=c, duration=duration))
+            if small_amplitude is not None:
+                runs.append(
+                    response_comparison(
+                        arm,
+                        max(counts),
+                        shafts=c,
+                        duration=duration,
+                        tip_deflection=small_amplitude,
+                    )
+                )
     return ValidationStudy(arm=arm, frequencies=freqs, responses=runs)

@@ -1,0 +1,142 @@
+"""Assumed modes against the finite-element reference: `flexarm validate`."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+from flexarm.exceptions import ParameterError
+
+__all__ = ["add_args", "run"]
+
+
+def add_args(parser: argparse.ArgumentParser) -> None:
+    """Register the ``flexarm validate`` arguments on ``parser``."""
+    parser.add_argument("arm", metavar="ARM.toml", help="arm file (TOML)")
+    parser.add_argument(
+        "--modes-max",
+        metavar="M",
+        default="8",
+        help="largest number of assumed modes per link, 1..30 (default 8)",
+    )
+    parser.add_argument(
+        "--out",
+        metavar="DIR",
+        default="validation",
+        help="output directory for frequencies.csv, responses.csv, validation.md "
+        "and validation.png (default ./validation)",
+    )
+    parser.add_argument(
+        "--stiffness",
+        metavar="S",
+        help="coupling stiffness of every joint [N m/rad], >= 0 or inf "
+        "(overrides the file)",
+    )
+    parser.add_argument(
+        "--shafts",
+        choices=("both", "free", "held"),
+        default="both",
+        help="shaft cases to compare (MODEL.md §5; default both)",
+    )
+    parser.add_argument(
+        "--duration",
+        metavar="T",
+        default="5",
+        help="length of the release runs [s] (default 5)",
+    )
+    parser.add_argument(
+        "--no-responses",
+        action="store_true",
+        help="frequencies only: skip the release-scenario simulations",
+    )
+    parser.add_argument("--no-plot", action="store_true", help="do not draw the plot")
+
+
+def _integer(flag: str, text: str, low: int, high: int) -> int:
+    try:
+        value = float(text)
+    except (TypeError, ValueError) as err:
+        raise ParameterError(
+            f"`{flag}` must be an integer in [{low}, {high}]; got {text!r}"
+        ) from err
+    if not value.is_integer() or not low <= value <= high:
+        raise ParameterError(
+            f"`{flag}` must be an integer in [{low}, {high}]; got {text!r}"
+        )
+    return int(value)
+
+
+def _positive(flag: str, text: str) -> float:
+    try:
+        value = float(text)
+    except (TypeError, ValueError) as err:
+        raise ParameterError(
+            f"`{flag}` must be a positive number; got {text!r}"
+        ) from err
+    if not 0.0 < value < math.inf:
+        raise ParameterError(f"`{flag}` must be positive and finite; got {text!r}")
+    return value
+
+
+def _stiffness(text: str) -> float:
+    try:
+        value = float(text)
+    except (TypeError, ValueError) as err:
+        raise ParameterError(
+            f"`--stiffness` must be a number in [0, inf] N m/rad; got {text!r}"
+        ) from err
+    if not value >= 0.0:
+        raise ParameterError(f"`--stiffness` must be in [0, inf] N m/rad; got {text!r}")
+    return value
+
+
+def run(args: argparse.Namespace) -> int:
+    """Execute ``flexarm validate``; return the exit status."""
+    from flexarm.io.arm_file import load_arm
+    from flexarm.validation.study import validation_study
+
+    modes_max = _integer("--modes-max", args.modes_max, 1, 30)
+    duration = _positive("--duration", args.duration)
+    arm = load_arm(args.arm)
+    if args.stiffness is not None:
+        arm = arm.with_stiffness(_stiffness(args.stiffness))
+    if arm.gravity != 0.0:
+        raise ParameterError(
+            f"`gravity` must be 0 for `flexarm validate` (the FE reference is "
+            f"linear, horizontal plane); got {arm.gravity:g}"
+        )
+    shafts = ("free", "held") if args.shafts == "both" else (args.shafts,)
+    start = time.perf_counter()
+    study = validation_study(
+        arm,
+        modes_max=modes_max,
+        shafts=shafts,
+        responses=not args.no_responses,
+        duration=duration,
+    )
+    files = study.write(args.out, plot=not args.no_plot)
+    elapsed = time.perf_counter() - start
+    for case, conv in study.frequencies.items():
+        reach1 = conv.modes_to_reach(1e-2)
+        reach01 = conv.modes_to_reach(1e-3)
+
+        def text(reach: list[int | None], top: int = conv.modes[-1]) -> str:
+            return ", ".join(f">{top}" if r is None else str(r) for r in reach)
+
+        print(
+            f"shafts {case}: FE f [Hz] = "
+            + ", ".join(f"{w / (2 * math.pi):.5g}" for w in conv.reference)
+        )
+        print(f"  modes per link for 1 %: {text(reach1)}; for 0.1 %: {text(reach01)}")
+    for r in study.responses:
+        print(
+            f"release, shafts {r.shafts}, {r.modes} modes: dominant "
+            f"{r.simulated_fit.dominant_frequency / (2 * math.pi):.5g} Hz vs FE "
+            f"{r.reference_dominant / (2 * math.pi):.5g} Hz "
+            f"({r.frequency_error:+.2%})"
+        )
+    if not args.no_responses and not study.responses:
+        print("release scenario skipped: joint 1 has sigma = 0 (no static deflection)")
+    print(f"wrote {', '.join(str(f) for f in files)} in {elapsed:.1f} s")
+    return 0
