@@ -104,50 +104,72 @@ class KernelParams(NamedTuple):
 
 @numba.njit(cache=True)
 def _assemble(q, qd, p, M, h, g, want_h):
-    """Fill ``M`` (N, N), ``h`` (N,) and ``g`` (N,) in place (zeroed by the caller)."""
+    """Fill ``M`` (N, N), ``h`` (N,) and ``g`` (N,) in place (zeroed by the caller).
+
+    Link i moves only with its "active" coordinates ``theta_1..theta_i`` and
+    ``delta_k`` (k <= i). With ``u = [1, x, phi_1..phi_m]`` its Jacobian is
+    ``J(x) = A + (x + i y(x)) B + i W sum_j phi_j(x) e_j`` (``e_j`` the unit row of
+    ``delta_ij``), so ``int rho J^H J`` needs only the scalars ``m0 = G_00``,
+    ``c1 = int rho (x + i y)``, ``c2 = int rho |x + i y|^2`` for the dense part and
+    the Gram matrix ``G`` for the rows and columns of ``delta_i``.
+    """
     n = p.lengths.shape[0]
     N = q.shape[0]
     mmax = p.tip_value.shape[1]
-    A = np.zeros(N, np.complex128)  # dr_i/dq
-    a = 0j  # bias acceleration of r_i (qdd = 0)
-    dlogW = np.zeros(N, np.complex128)  # (dW_i/dq) / W_i
+    Ar = np.zeros(N)  # dr_i/dq (real, imaginary parts)
+    Ai = np.zeros(N)
+    ar = 0.0  # bias acceleration of r_i (qdd = 0)
+    ai = 0.0
+    dWr = np.zeros(N)  # (dW_i/dq) / W_i
+    dWi = np.zeros(N)
+    Br = np.zeros(N)  # dW_i/dq
+    Bi = np.zeros(N)
     gphi = np.zeros(N)  # dPhi_i/dq
+    act = np.zeros(N, np.int64)
+    Pr = np.zeros(N)  # m0 A + c1 B, conj(c1) A + c2 B on the dense columns
+    Pi = np.zeros(N)
+    Qr = np.zeros(N)
+    Qi = np.zeros(N)
+    Hc = np.zeros(N)  # dPhi_i/dq on the dense columns
     theta_sum = 0.0
     prod_e = 1.0 + 0j
     om = 0j  # Wdot_i / W_i
     extra = 0j  # sum_k edot_k^2 / (1 + i e_k)^2
-    Z = np.zeros((mmax + 2, N), np.complex128)
-    z = np.zeros(mmax + 2, np.complex128)
-    G = np.zeros((mmax + 2, mmax + 2))
-    GZ = np.zeros((mmax + 2, N), np.complex128)
+    R = mmax + 2
+    G = np.zeros((R, R))
+    z = np.zeros(R, np.complex128)
+    gam = np.zeros(mmax, np.complex128)
     grav = p.gravity
     for i in range(n):
         m = p.n_modes[i]
         off = p.offsets[i]
         r = m + 2
+        # active columns, sorted: theta_1..theta_i, delta_1..delta_(i-1) ("dense",
+        # where A and B live), then delta_i
+        n_act = 0
+        for c in range(i + 1):
+            act[n_act] = c
+            n_act += 1
+        for c in range(n, off + m):
+            act[n_act] = c
+            n_act += 1
+        n_dense = n_act - m
         theta_sum += q[i]
-        dlogW[i] += 1j
+        dWi[i] += 1.0
         om += 1j * qd[i]
         gphi[i] += 1.0
         W = np.exp(1j * theta_sum) * prod_e
         Wd = W * om
         b = W * (om * om + extra)
-        for c in range(N):
-            Z[0, c] = A[c]
-            Z[1, c] = W * dlogW[c]
-        z[0] = a
-        z[1] = b
-        for j in range(m):
-            dj = q[off + j]
-            ddj = qd[off + j]
-            for c in range(N):
-                Z[2 + j, c] = 1j * dj * Z[1, c]
-            Z[2 + j, off + j] += 1j * W
-            z[2 + j] = 1j * (2.0 * ddj * Wd + dj * b)
-        # link Gram matrix: int rho [1, x, phi_j]^T [1, x, phi_k] dx + point masses
+        wr, wi = W.real, W.imag
+        for a in range(n_dense):
+            c = act[a]
+            Br[c] = wr * dWr[c] - wi * dWi[c]
+            Bi[c] = wr * dWi[c] + wi * dWr[c]
+        # link Gram matrix: int rho u u^T dx + point masses (hub i at r_i, payload)
         rho = p.linear_density[i]
         L = p.lengths[i]
-        G[0, 0] = rho * L + p.hub_mass[i]  # hub i sits at r_i (J = A_i)
+        G[0, 0] = rho * L + p.hub_mass[i]
         G[0, 1] = 0.5 * rho * L * L
         G[1, 0] = G[0, 1]
         G[1, 1] = rho * L**3 / 3.0
@@ -159,59 +181,124 @@ def _assemble(q, qd, p, M, h, g, want_h):
             for k in range(m):
                 G[2 + j, 2 + k] = p.int_rho_phi_phi[i, j, k]
         if i == n - 1 and p.payload_mass != 0.0:
-            # payload at r_{n+1} = p_n(l_n): J = A + l B + sum_j phi_j(l) C_j
-            mp = p.payload_mass
+            mp = p.payload_mass  # at r_{n+1} = p_n(l_n): u = [1, l, phi_j(l)]
             for s in range(r):
                 vs = 1.0 if s == 0 else (L if s == 1 else p.tip_value[i, s - 2])
                 for t in range(r):
                     vt = 1.0 if t == 0 else (L if t == 1 else p.tip_value[i, t - 2])
                     G[s, t] += mp * vs * vt
-        # M += Re(Z^H G Z), h += Re(Z^H G z), g += grav Im(G[0] Z)
-        for s in range(r):
-            for c in range(N):
-                acc = 0j
-                for t in range(r):
-                    acc += G[s, t] * Z[t, c]
-                GZ[s, c] = acc
-        for c1 in range(N):
-            for c2 in range(c1, N):
-                acc2 = 0.0
-                for s in range(r):
-                    zs = Z[s, c1]
-                    gz = GZ[s, c2]
-                    acc2 += zs.real * gz.real + zs.imag * gz.imag
-                M[c1, c2] += acc2
-        if want_h:
-            for s in range(r):
-                acc = 0j
-                for t in range(r):
-                    acc += G[s, t] * z[t]
-                for c in range(N):
-                    zs = Z[s, c]
-                    h[c] += zs.real * acc.real + zs.imag * acc.imag
-        if grav != 0.0:
-            for c in range(N):
-                g[c] += grav * GZ[0, c].imag
-        # hub inertia on alpha_i0 = Phi_i + y_i'(0); rotor inertia on Phi_i
+        # beta = [0, 1, i delta_1..i delta_m]: coefficient of B in u-weighted rows
+        m0 = G[0, 0]
+        c1 = G[0, 1] + 0j
+        for j in range(m):
+            c1 += 1j * G[0, 2 + j] * q[off + j]
+        c2 = G[1, 1]  # the beta_1 x beta_(2+j) terms cancel
+        for j in range(m):
+            dj = q[off + j]
+            for k in range(m):
+                c2 += dj * G[2 + j, 2 + k] * q[off + k]
+        for j in range(m):
+            acc = G[1, 2 + j] + 0j
+            for k in range(m):
+                acc -= 1j * q[off + k] * G[2 + k, 2 + j]
+            gam[j] = acc  # sum_s conj(beta_s) G_(s, 2+j)
+        # dense part:
+        # Re(conj(A_a) (m0 A_b + c1 B_b) + conj(B_a) (conj(c1) A_b + c2 B_b))
         jh = p.hub_inertia[i]
         jr = p.rotor_inertia[i]
-        if jh != 0.0 or jr != 0.0:
-            galpha = gphi.copy()
+        for a in range(n_dense):
+            cb = act[a]
+            Pr[a] = m0 * Ar[cb] + c1.real * Br[cb] - c1.imag * Bi[cb]
+            Pi[a] = m0 * Ai[cb] + c1.real * Bi[cb] + c1.imag * Br[cb]
+            Qr[a] = c1.real * Ar[cb] + c1.imag * Ai[cb] + c2 * Br[cb]
+            Qi[a] = c1.real * Ai[cb] - c1.imag * Ar[cb] + c2 * Bi[cb]
+            # hub inertia on alpha_i0 = Phi_i + y_i'(0), rotor inertia on Phi_i; on
+            # the dense columns d(alpha_i0)/dq = dPhi_i/dq
+            Hc[a] = gphi[cb]
+        # the two contiguous runs of dense columns: [0, i] and [n, off)
+        shift = n - i - 1
+        for a in range(n_dense):
+            ca = act[a]
+            xr, xi, zr, zi = Ar[ca], Ai[ca], Br[ca], Bi[ca]
+            gr = (jh + jr) * Hc[a]
+            for bb in range(a, i + 1):
+                M[ca, bb] += (
+                    xr * Pr[bb] + xi * Pi[bb] + zr * Qr[bb] + zi * Qi[bb] + gr * Hc[bb]
+                )
+            for bb in range(max(a, i + 1), n_dense):
+                M[ca, bb + shift] += (
+                    xr * Pr[bb] + xi * Pi[bb] + zr * Qr[bb] + zi * Qi[bb] + gr * Hc[bb]
+                )
+        if jh != 0.0:  # alpha_i0 also turns with delta_i through phi_ij'(0)
             for j in range(m):
-                galpha[off + j] += p.base_slope[i, j]
-            for c1 in range(N):
-                for c2 in range(c1, N):
-                    M[c1, c2] += jh * galpha[c1] * galpha[c2] + jr * gphi[c1] * gphi[c2]
-        # frame of link i+1: r_{i+1} = J_i(l_i), E_i = 1 + i e_i
-        for c in range(N):
-            acc = Z[0, c] + L * Z[1, c]
-            for j in range(m):
-                acc += p.tip_value[i, j] * Z[2 + j, c]
-            A[c] = acc
-        acc = z[0] + L * z[1]
+                bj = jh * p.base_slope[i, j]
+                for a in range(n_dense):
+                    M[act[a], off + j] += bj * Hc[a]
+                for k in range(j, m):
+                    M[off + j, off + k] += bj * p.base_slope[i, k]
+        # cross terms with delta_i:
+        # Y[a, d_j] = conj(A_a) iW G_(0,2+j) + conj(B_a) iW gam_j
+        iW = 1j * W
         for j in range(m):
-            acc += p.tip_value[i, j] * z[2 + j]
-        a = acc
+            cj = off + j
+            f0 = iW * G[0, 2 + j]
+            f1 = iW * gam[j]
+            for a in range(n_dense):
+                ca = act[a]
+                val = (
+                    Ar[ca] * f0.real
+                    + Ai[ca] * f0.imag
+                    + Br[ca] * f1.real
+                    + Bi[ca] * f1.imag
+                )
+                M[ca, cj] += val  # ca < cj: earlier coordinates come first in q
+            w2 = wr * wr + wi * wi
+            for k in range(j, m):
+                M[cj, off + k] += w2 * G[2 + j, 2 + k]
+        if want_h:
+            z[0] = ar + 1j * ai
+            z[1] = b
+            for j in range(m):
+                z[2 + j] = 1j * (2.0 * qd[off + j] * Wd + q[off + j] * b)
+            gz0 = 0j
+            gzb = 0j
+            for t in range(r):
+                gz0 += G[0, t] * z[t]
+                gzb += G[1, t] * z[t]
+            for j in range(m):
+                gzj = 0j
+                for t in range(r):
+                    gzj += G[2 + j, t] * z[t]
+                gzb -= 1j * q[off + j] * gzj
+                val = iW.real * gzj.real + iW.imag * gzj.imag
+                h[off + j] += val
+            for a in range(n_dense):
+                ca = act[a]
+                h[ca] += Ar[ca] * gz0.real + Ai[ca] * gz0.imag
+                h[ca] += Br[ca] * gzb.real + Bi[ca] * gzb.imag
+        if grav != 0.0:
+            for a in range(n_dense):
+                ca = act[a]
+                g[ca] += grav * (m0 * Ai[ca] + c1.real * Bi[ca] + c1.imag * Br[ca])
+            for j in range(m):
+                g[off + j] += grav * G[0, 2 + j] * wr
+        # frame of link i+1: r_{i+1} = J_i(l_i), E_i = 1 + i e_i
+        yl = 0.0
+        for j in range(m):
+            yl += p.tip_value[i, j] * q[off + j]
+        for a in range(n_dense):
+            ca = act[a]
+            Ar[ca] += L * Br[ca] - yl * Bi[ca]
+            Ai[ca] += L * Bi[ca] + yl * Br[ca]
+        for j in range(m):
+            Ar[off + j] = -wi * p.tip_value[i, j]
+            Ai[off + j] = wr * p.tip_value[i, j]
+        if want_h:
+            acc3 = z[0] + L * z[1]
+            for j in range(m):
+                acc3 += p.tip_value[i, j] * z[2 + j]
+            ar = acc3.real
+            ai = acc3.imag
         e = 0.0
         ed = 0.0
         for j in range(m):
@@ -219,7 +306,9 @@ def _assemble(q, qd, p, M, h, g, want_h):
             ed += p.tip_slope[i, j] * qd[off + j]
         E = 1.0 + 1j * e
         for j in range(m):
-            dlogW[off + j] += 1j * p.tip_slope[i, j] / E
+            v = 1j * p.tip_slope[i, j] / E
+            dWr[off + j] += v.real
+            dWi[off + j] += v.imag
             gphi[off + j] += p.tip_slope[i, j]
         om += 1j * ed / E
         extra += ed * ed / (E * E)
@@ -227,12 +316,12 @@ def _assemble(q, qd, p, M, h, g, want_h):
     # payload inertia on alpha_p = Phi_n + y_n'(l_n) (gphi now includes e_n)
     jp = p.payload_inertia
     if jp != 0.0:
-        for c1 in range(N):
-            for c2 in range(c1, N):
-                M[c1, c2] += jp * gphi[c1] * gphi[c2]
-    for c1 in range(N):
-        for c2 in range(c1 + 1, N):
-            M[c2, c1] = M[c1, c2]
+        for c1_ in range(N):
+            for c2_ in range(c1_, N):
+                M[c1_, c2_] += jp * gphi[c1_] * gphi[c2_]
+    for c1_ in range(N):
+        for c2_ in range(c1_ + 1, N):
+            M[c2_, c1_] = M[c1_, c2_]
 
 
 @numba.njit(cache=True)
