@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 
 from flexarm._typing import ArrayLike, FloatArray
@@ -26,7 +27,7 @@ from flexarm.description import ArmDescription, FlexibleLink
 from flexarm.exceptions import ParameterError
 from flexarm.modal.frequency import (
     MAX_MODES,
-    _rows,
+    _bc_rows,
     solve_frequency_equation,
     validate_dimensionless,
 )
@@ -108,7 +109,37 @@ def dimensionless_groups(
     return s, mu, j, c
 
 
-def _basis_gram(omega: float) -> FloatArray:
+@numba.njit(cache=True)
+def _null_vector(m: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    """Null vector of a rank-3 4x4: the cofactors of its best-conditioned row triple."""
+    best = np.zeros(4)
+    best_norm = -1.0
+    for drop in range(4):
+        r = np.empty((3, 4))
+        q = 0
+        for i in range(4):
+            if i != drop:
+                r[q] = m[i]
+                q += 1
+        v = np.empty(4)
+        for col in range(4):
+            cols = [t for t in range(4) if t != col]
+            a, b, cc = cols[0], cols[1], cols[2]
+            minor = (
+                r[0, a] * (r[1, b] * r[2, cc] - r[1, cc] * r[2, b])
+                - r[0, b] * (r[1, a] * r[2, cc] - r[1, cc] * r[2, a])
+                + r[0, cc] * (r[1, a] * r[2, b] - r[1, b] * r[2, a])
+            )
+            v[col] = minor if col % 2 == 0 else -minor
+        norm = math.sqrt(v[0] ** 2 + v[1] ** 2 + v[2] ** 2 + v[3] ** 2)
+        if norm > best_norm:
+            best_norm = norm
+            best = v / norm
+    return best
+
+
+@numba.njit(cache=True)
+def _basis_gram(omega: float) -> np.ndarray:  # pragma: no cover - compiled
     """``int_0^1 b_i b_k dxi`` of the bounded basis, in closed form, shape (4, 4)."""
     e = math.exp(-omega)
     cw, sw = math.cos(omega), math.sin(omega)
@@ -130,28 +161,47 @@ def _basis_gram(omega: float) -> FloatArray:
     return g / omega
 
 
-def _krylov_to_bounded(omega: float) -> FloatArray:
-    """Columns: bounded-basis coefficients of ``S, T/W, U/W^2, V/W^3`` (W = omega)."""
-    ew = 0.25 * math.exp(omega)
-    w1, w2, w3 = 1.0 / omega, 1.0 / omega**2, 1.0 / omega**3
-    return np.array(
-        [
-            [0.5, 0.0, -0.5 * w2, 0.0],
-            [0.0, 0.5 * w1, 0.0, -0.5 * w3],
-            [0.25, -0.25 * w1, 0.25 * w2, -0.25 * w3],
-            [ew, ew * w1, ew * w2, ew * w3],
-        ]
-    )
-
-
-def _null_vector(omega: float, s: float, mu: float, j: float, c: float) -> FloatArray:
-    """Unit-scale bounded-basis coefficients of the mode at root ``omega``."""
-    small = omega < 1.0
-    m = np.array(_rows(omega, s, mu, j, c, small))
-    v = np.linalg.svd(m)[2][-1]
-    if small:  # computed where the Krylov basis is well conditioned, then mapped
-        v = _krylov_to_bounded(omega) @ v
-    return v
+@numba.njit(cache=True)
+def _normalised(
+    roots: np.ndarray, s: float, mu: float, j: float, c: float
+) -> np.ndarray:  # pragma: no cover - compiled
+    """Bounded-basis coefficients of the modes at ``roots``, dimensionless (16) = 1."""
+    out = np.empty((roots.shape[0], 4))
+    for k in range(roots.shape[0]):
+        w = roots[k]
+        small = w < 1.0
+        v = _null_vector(_bc_rows(w, s, mu, j, c, small))
+        if small:
+            # Krylov-Duncan coefficients (well conditioned there) -> bounded basis:
+            # S = cos/2 + e^-u/4 + e^W e^(u-W)/4, T/W, U/W^2, V/W^3 likewise
+            ew = 0.25 * math.exp(w)
+            w1, w2, w3 = 1.0 / w, 1.0 / (w * w), 1.0 / (w * w * w)
+            v = np.array(
+                [
+                    0.5 * v[0] - 0.5 * w2 * v[2],
+                    0.5 * w1 * v[1] - 0.5 * w3 * v[3],
+                    0.25 * (v[0] - w1 * v[1] + w2 * v[2] - w3 * v[3]),
+                    ew * (v[0] + w1 * v[1] + w2 * v[2] + w3 * v[3]),
+                ]
+            )
+        e = math.exp(-w)
+        cw, sw = math.cos(w), math.sin(w)
+        tip = v[0] * cw + v[1] * sw + v[2] * e + v[3]
+        slope = w * (-v[0] * sw + v[1] * cw - v[2] * e + v[3])
+        g = _basis_gram(w)
+        gram = 0.0
+        for r in range(4):
+            for t in range(4):
+                gram += v[r] * g[r, t] * v[t]
+        gram += mu * tip * tip + j * slope * slope + 2.0 * c * tip * slope
+        if abs(tip) > 1e-10 * math.sqrt(gram):
+            sign = 1.0 if tip > 0.0 else -1.0
+        else:
+            sign = 1.0 if slope > 0.0 else -1.0
+        scale = sign / math.sqrt(gram)
+        for r in range(4):
+            out[k, r] = v[r] * scale
+    return out
 
 
 def normalised_coefficients(
@@ -176,20 +226,10 @@ def normalised_coefficients(
         Coefficients of ``[cos u, sin u, exp(-u), exp(u - Omega)]``, ``u = Omega xi``.
     """
     s, mu, j, c = validate_dimensionless(s, mu, j, c)
-    roots = np.atleast_1d(np.asarray(beta_l, dtype=float))
-    out = np.empty((roots.shape[0], 4))
-    for k, w in enumerate(roots):
-        v = _null_vector(float(w), s, mu, j, c)
-        e = math.exp(-w)
-        cw, sw = math.cos(w), math.sin(w)
-        tip = v[0] * cw + v[1] * sw + v[2] * e + v[3]
-        slope = w * (-v[0] * sw + v[1] * cw - v[2] * e + v[3])
-        gram = float(v @ _basis_gram(float(w)) @ v)
-        gram += mu * tip * tip + j * slope * slope + 2.0 * c * tip * slope
-        ref = abs(tip) if abs(tip) > 1e-10 * math.sqrt(gram) else 0.0
-        sign = math.copysign(1.0, tip) if ref else math.copysign(1.0, slope)
-        out[k] = v * (sign / math.sqrt(gram))
-    return out
+    roots = np.ascontiguousarray(np.atleast_1d(np.asarray(beta_l, dtype=float)))
+    if roots.ndim != 1 or not np.all(np.isfinite(roots) & (roots > 0.0)):
+        raise ParameterError("`beta_l` must be a 1-D array of positive finite roots")
+    return _normalised(roots, s, mu, j, c)
 
 
 def link_modes(

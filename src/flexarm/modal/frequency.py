@@ -120,81 +120,83 @@ def validate_dimensionless(
 
 
 # ------------------------------------------------------------------------- bases
-def _stable_values(omega: float) -> tuple[list[list[float]], list[list[float]]]:
-    """u-derivatives psi_k (k = 0..3) of the bounded basis at xi = 0 and xi = 1."""
-    e = math.exp(-omega)
-    at0 = [
-        [1.0, 0.0, 1.0, e],
-        [0.0, 1.0, -1.0, e],
-        [-1.0, 0.0, 1.0, e],
-        [0.0, -1.0, -1.0, e],
-    ]
-    at1 = []
-    for k in range(4):
-        a = omega + k * _HALF_PI
-        at1.append([math.cos(a), math.sin(a), e if k % 2 == 0 else -e, 1.0])
-    return at0, at1
-
-
-def _krylov_at_one(omega: float) -> tuple[float, float, float, float]:
-    """``S(W), T(W)/W, U(W)/W^2, V(W)/W^3`` by their power series (W < ~2)."""
+@numba.njit(cache=True)
+def _krylov_f(omega: float) -> np.ndarray:  # pragma: no cover - compiled
+    """``S(W), T(W)/W, U(W)/W^2, V(W)/W^3`` at ``W = omega`` by their power series."""
     w4 = omega**4
-    f = [0.0, 0.0, 0.0, 0.0]
+    f = np.empty(4)
     for i in range(4):
-        term = 1.0 / math.factorial(i)
+        term = 1.0
+        for m in range(2, i + 1):
+            term /= m
         total = term
         for k in range(1, _KRYLOV_TERMS):
-            n = 4 * k + i
-            term *= w4 / ((n - 3) * (n - 2) * (n - 1) * n)
+            nn = 4 * k + i
+            term *= w4 / ((nn - 3) * (nn - 2) * (nn - 1) * nn)
             total += term
         f[i] = total
-    return f[0], f[1], f[2], f[3]
+    return f
 
 
-def _krylov_values(omega: float) -> tuple[list[list[float]], list[list[float]]]:
-    """xi-derivatives (k = 0..3) of the Krylov–Duncan basis at xi = 0 and xi = 1."""
-    w4 = omega**4
-    f0, f1, f2, f3 = _krylov_at_one(omega)
-    at0 = [[1.0 if i == k else 0.0 for i in range(4)] for k in range(4)]
-    at1 = [
-        [f0, f1, f2, f3],
-        [w4 * f3, f0, f1, f2],
-        [w4 * f2, w4 * f3, f0, f1],
-        [w4 * f1, w4 * f2, w4 * f3, f0],
-    ]
-    return at0, at1
+@numba.njit(cache=True)
+def _bc_rows(
+    omega: float, s: float, mu: float, j: float, c: float, small: bool
+) -> np.ndarray:  # pragma: no cover - compiled
+    """The four boundary conditions as rows acting on the basis coefficients.
+
+    ``small``: Krylov–Duncan basis, rows in xi-derivatives ``phi^(k)``; else the
+    bounded basis, rows in u-derivatives ``psi_k = phi^(k) / Omega^k``. Row k holds
+    the k-th derivative values at an end; the spring row weights ``phi''(0)`` and
+    ``phi'(0)`` so that both limits of ``s`` are exact.
+    """
+    at0 = np.zeros((4, 4))
+    at1 = np.empty((4, 4))
+    if small:
+        w4 = omega**4
+        f = _krylov_f(omega)
+        for k in range(4):
+            at0[k, k] = 1.0
+            for i in range(4):
+                # k-th derivative of basis function i: w4 * f[i - k + 4] if i < k
+                at1[k, i] = f[i - k] if i >= k else w4 * f[i - k + 4]
+        if math.isinf(s):
+            a, b = 0.0, 1.0
+        else:
+            a, b = 1.0 / (1.0 + s), s / (1.0 + s)
+        t2, t0, t3 = w4 * j, w4 * c, w4 * mu
+    else:
+        e = math.exp(-omega)
+        at0[0, 0], at0[0, 2], at0[0, 3] = 1.0, 1.0, e
+        at0[1, 1], at0[1, 2], at0[1, 3] = 1.0, -1.0, e
+        at0[2, 0], at0[2, 2], at0[2, 3] = -1.0, 1.0, e
+        at0[3, 1], at0[3, 2], at0[3, 3] = -1.0, -1.0, e
+        for k in range(4):
+            ang = omega + k * _HALF_PI
+            at1[k, 0] = math.cos(ang)
+            at1[k, 1] = math.sin(ang)
+            at1[k, 2] = e if k % 2 == 0 else -e
+            at1[k, 3] = 1.0
+        if math.isinf(s):
+            a, b = 0.0, 1.0
+        else:
+            a, b = omega / (omega + s), s / (omega + s)
+        t2, t0, t3 = omega**3 * j, omega**2 * c, omega * mu
+    sc2 = 1.0 / (1.0 + t2 + abs(t0))
+    sc3 = 1.0 / (1.0 + t3 + abs(t0))
+    rows = np.empty((4, 4))
+    for i in range(4):
+        rows[0, i] = at0[0, i]
+        rows[1, i] = a * at0[2, i] - b * at0[1, i]
+        rows[2, i] = sc2 * (at1[2, i] - t2 * at1[1, i] - t0 * at1[0, i])
+        rows[3, i] = sc3 * (at1[3, i] + t3 * at1[0, i] + t0 * at1[1, i])
+    return rows
 
 
 def _rows(
     omega: float, s: float, mu: float, j: float, c: float, small: bool
 ) -> list[list[float]]:
-    """The four boundary conditions as rows acting on the basis coefficients."""
-    if small:
-        at0, at1 = _krylov_values(omega)
-        # in xi-derivatives: phi''(0) - s phi'(0) = 0, tip rows with Omega^4
-        w4 = omega**4
-        a, b = (1.0 / (1.0 + s), s / (1.0 + s)) if math.isfinite(s) else (0.0, 1.0)
-        t2, t0 = w4 * j, w4 * c
-        t3 = w4 * mu
-        sc2 = 1.0 / (1.0 + t2 + abs(t0))
-        sc3 = 1.0 / (1.0 + t3 + abs(t0))
-        r2 = [sc2 * (at1[2][i] - t2 * at1[1][i] - t0 * at1[0][i]) for i in range(4)]
-        r3 = [sc3 * (at1[3][i] + t3 * at1[0][i] + t0 * at1[1][i]) for i in range(4)]
-    else:
-        at0, at1 = _stable_values(omega)
-        # in u-derivatives psi_k = phi^(k) / Omega^k (module docstring)
-        if math.isfinite(s):
-            a, b = omega / (omega + s), s / (omega + s)
-        else:
-            a, b = 0.0, 1.0
-        t2, t0 = omega**3 * j, omega**2 * c
-        t3 = omega * mu
-        sc2 = 1.0 / (1.0 + t2 + abs(t0))
-        sc3 = 1.0 / (1.0 + t3 + abs(t0))
-        r2 = [sc2 * (at1[2][i] - t2 * at1[1][i] - t0 * at1[0][i]) for i in range(4)]
-        r3 = [sc3 * (at1[3][i] + t3 * at1[0][i] + t0 * at1[1][i]) for i in range(4)]
-    r1 = [a * at0[2][i] - b * at0[1][i] for i in range(4)]
-    return [list(at0[0]), r1, r2, r3]
+    """:func:`_bc_rows` as nested lists."""
+    return _bc_rows(float(omega), s, mu, j, c, small).tolist()
 
 
 def _det4(m: list[list[float]]) -> float:
