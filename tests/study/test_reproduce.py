@@ -119,6 +119,10 @@ def test_full_study_under_a_minute(tmp_path):
     res = reproduce(tmp_path / "results")
     elapsed = time.perf_counter() - start
     assert elapsed < 60.0
-    # MODEL.md §5: held shafts, the tip frequency rises with sigma.
+    # MODEL.md §5: held shafts, the tip frequency rises with sigma; the simulated
+    # (damped, FFT) tip frequency is the first held whole-arm mode, whose value is
+    # checked against finite elements in test_arm_modes.py (zeta ~ 0.12 lowers the
+    # damped peak by < 1 %).
     held = [res.release("held", s).tip_frequencies_hz[0] for s in PAPER_STIFFNESSES]
     assert np.all(np.diff(held) > 0)
+    np.testing.assert_allclose(held, res.whole_arm.held_hz[:, 0, 0], rtol=0.02)

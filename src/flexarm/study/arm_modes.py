@@ -44,6 +44,11 @@ class WholeArmTable:
         The three lowest non-zero frequencies [Hz] (NaN if fewer).
     held_zero, free_zero : ndarray of int, shape (n_s, n_m)
         Number of zero-frequency (rigid-body) modes.
+    fe_elements : int
+        Hermite elements per link of the finite-element cross-check (0 = none).
+    fe_held_hz, fe_free_hz : ndarray, shape (n_s, 3)
+        The same frequencies from the finite-element model
+        (:mod:`flexarm.validation.arm_fe`), an independent second method [Hz].
     """
 
     stiffnesses: FloatArray
@@ -52,6 +57,9 @@ class WholeArmTable:
     free_hz: FloatArray
     held_zero: np.ndarray
     free_zero: np.ndarray
+    fe_elements: int
+    fe_held_hz: FloatArray
+    fe_free_hz: FloatArray
 
     def frequencies(self, shafts: str) -> FloatArray:
         """``held_hz`` or ``free_hz``."""
@@ -63,6 +71,11 @@ class WholeArmTable:
         """``held_zero`` or ``free_zero``."""
         return self.held_zero if shafts == "held" else self.free_zero
 
+    def fe_frequencies(self, shafts: str) -> FloatArray:
+        """``fe_held_hz`` or ``fe_free_hz``."""
+        self.frequencies(shafts)  # validates
+        return self.fe_held_hz if shafts == "held" else self.fe_free_hz
+
     def spread(self, shafts: str) -> FloatArray:
         """Relative spread of the first frequency over the finite stiffnesses, per
         mode count: ``(max - min) / max`` over sigma [-], shape (n_m,)."""
@@ -70,14 +83,20 @@ class WholeArmTable:
         return (np.nanmax(f, axis=0) - np.nanmin(f, axis=0)) / np.nanmax(f, axis=0)
 
     def write_csv(self, path: str | Path) -> None:
-        """One row per shaft case, stiffness and mode count."""
+        """One row per shaft case, stiffness and discretisation.
+
+        ``method`` is ``assumed_modes`` (``size`` = modes per link, with the number
+        of zero-frequency modes) or ``finite_elements`` (``size`` = elements per
+        link; its rigid-body modes are left out, so that column is empty).
+        """
         with open(path, "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh, lineterminator="\n")
             w.writerow(
                 (
                     "shafts",
                     "stiffness_Nm_per_rad",
-                    "modes_per_link",
+                    "method",
+                    "size",
                     "zero_frequency_modes",
                     *(f"f{k + 1}_Hz" for k in range(_N_SHOWN)),
                 )
@@ -85,14 +104,22 @@ class WholeArmTable:
             for shafts in ("held", "free"):
                 f, z = self.frequencies(shafts), self.zero_modes(shafts)
                 for a, s in enumerate(self.stiffnesses):
+                    sigma = format_stiffness(float(s))
                     for b, m in enumerate(self.modes):
+                        values = (f"{v:.10g}" for v in f[a, b])
+                        w.writerow(
+                            (shafts, sigma, "assumed_modes", m, int(z[a, b]), *values)
+                        )
+                    if self.fe_elements:
+                        values = (f"{v:.10g}" for v in self.fe_frequencies(shafts)[a])
                         w.writerow(
                             (
                                 shafts,
-                                format_stiffness(float(s)),
-                                m,
-                                int(z[a, b]),
-                                *(f"{v:.10g}" for v in f[a, b]),
+                                sigma,
+                                "finite_elements",
+                                self.fe_elements,
+                                "",
+                                *values,
                             )
                         )
 
@@ -103,7 +130,11 @@ def _padded(freqs: FloatArray) -> FloatArray:
 
 
 def whole_arm_table(
-    arm: ArmDescription, stiffnesses: Sequence[float], modes: Sequence[int] = (2, 4, 6)
+    arm: ArmDescription,
+    stiffnesses: Sequence[float],
+    modes: Sequence[int] = (2, 4, 6),
+    *,
+    fe_elements: int = 16,
 ) -> WholeArmTable:
     """Whole-arm frequencies of ``arm`` about the stretched configuration.
 
@@ -115,6 +146,8 @@ def whole_arm_table(
         Coupling stiffnesses [N m/rad].
     modes : sequence of int
         Assumed modes per link, each 1..30; the first should be the arm's own.
+    fe_elements : int
+        Elements per link of the finite-element cross-check, 0..2000 (0 = none).
 
     Returns
     -------
@@ -134,6 +167,21 @@ def whole_arm_table(
                 res = whole_arm_modes(model, shafts=shafts)
                 out[shafts][a, b] = _padded(res.elastic_frequencies_hz)
                 zeros[shafts][a, b] = res.n_zero
+    if isinstance(fe_elements, bool) or not isinstance(fe_elements, int):
+        raise ParameterError("`fe_elements` must be an integer in [0, 2000]")
+    if not 0 <= fe_elements <= 2000:
+        raise ParameterError(f"`fe_elements` must be in [0, 2000]; got {fe_elements}")
+    fe = {k: np.full((sig.size, _N_SHOWN), np.nan) for k in ("held", "free")}
+    if fe_elements:
+        from flexarm.validation.arm_fe import arm_fe_model, arm_modes_fe
+
+        for a, s in enumerate(sig):
+            for shafts in ("held", "free"):
+                fem = arm_fe_model(
+                    arm.with_stiffness(s), shafts=shafts, n_elements=fe_elements
+                )
+                res_fe = arm_modes_fe(fem, _N_SHOWN, vectors=False)
+                fe[shafts][a] = _padded(res_fe.frequencies_hz)
     return WholeArmTable(
         stiffnesses=sig,
         modes=ms,
@@ -141,4 +189,7 @@ def whole_arm_table(
         free_hz=out["free"],
         held_zero=zeros["held"],
         free_zero=zeros["free"],
+        fe_elements=fe_elements,
+        fe_held_hz=fe["held"],
+        fe_free_hz=fe["free"],
     )

@@ -275,8 +275,18 @@ def _release(res: StudyResult) -> list[str]:
         "Frequencies are the largest peaks of the zero-padded amplitude spectrum "
         "(flexarm.analysis.spectrum) above two periods per record; a heavily damped "
         "response has broad peaks, so the undamped whole-arm frequencies below are the "
-        "sharper statement. With shafts held and sigma = inf, beta_2 = theta_2 + "
-        "y_2'(0) is identically zero (held shaft, clamped base)."
+        "sharper statement."
+        + (
+            " With shafts held and sigma = inf, beta_2 = theta_2 + y_2'(0) is "
+            "identically zero (held shaft, clamped base)."
+            if any(
+                r.shafts == "held"
+                and math.isinf(r.stiffness)
+                and not np.any(r.relative_angle)
+                for r in res.releases
+            )
+            else ""
+        )
     )
     out.append("")
     out.append("Data: [release_summary.csv](release_summary.csv).")
@@ -284,6 +294,20 @@ def _release(res: StudyResult) -> list[str]:
     out += _verdict(res)
     out += _static(res)
     return out
+
+
+def _settled(res: StudyResult, shafts: str) -> list[float]:
+    """Mean beta_2 over the last tenth of each record [rad]."""
+    out = []
+    for r in res.releases:
+        if r.shafts == shafts:
+            tail = r.relative_angle[int(0.9 * r.relative_angle.size) :]
+            out.append(float(np.mean(tail)))
+    return out
+
+
+def _spread(values: FloatArray) -> float:
+    return float((np.nanmax(values) - np.nanmin(values)) / np.nanmax(values))
 
 
 def _verdict(res: StudyResult) -> list[str]:
@@ -331,6 +355,14 @@ def _verdict(res: StudyResult) -> list[str]:
         f"a mechanism ({', '.join(map(str, zeros))} zero-frequency modes found). "
         "The spread (max - min)/max of the first non-zero free frequency over sigma is "
         f"{row(spread)}; with held shafts it is {row(hspread)}."
+        + (
+            " The finite-element model, in which a free massless shaft is exactly a "
+            "hinge, gives a free spread of "
+            f"{100 * _spread(w.fe_free_hz[:, 0]):.2g} % (held: "
+            f"{100 * _spread(w.fe_held_hz[:, 0]):.2g} %)."
+            if w.fe_elements
+            else ""
+        )
     )
     out.append("")
     if shrinking and held_converged:
@@ -341,8 +373,10 @@ def _verdict(res: StudyResult) -> list[str]:
             "terms to represent a hinged link), not physics. The simulated free curves "
             f"of Figs 7-8 ({res.arm.links[0].modes} modes per link) show that "
             "artefact: their dominant tip frequencies "
-            f"({', '.join(_f(v, '.2f') for v in sim_free)} Hz) and the offset at "
-            "which beta_2 settles vary with sigma. The free reading therefore cannot "
+            f"({', '.join(_f(v, '.2f') for v in sim_free)} Hz) and the value at "
+            "which beta_2 settles (the mechanism stops in a new configuration; "
+            f"{', '.join(f'{1e3 * v:.2f}' for v in _settled(res, 'free'))} mrad at the "
+            "end of the record) vary with sigma. The free reading therefore cannot "
             "support the paper's conclusion: converged, the released free arm does "
             "not depend on sigma."
         )
@@ -446,24 +480,56 @@ def _static_summary(res: StudyResult, windows: Sequence[float]) -> list[str]:
 def _whole_arm(res: StudyResult) -> list[str]:
     w = res.whole_arm
     out = [
-        "Lowest non-zero natural frequencies of the linearised arm about the stretched "
-        "configuration [Hz] (number of zero-frequency modes in brackets):",
+        "Lowest two non-zero natural frequencies of the linearised arm about the "
+        "stretched configuration [Hz], assumed modes (number of zero-frequency modes "
+        "in brackets)"
+        + (
+            f" and, as an independent second method, a finite-element model with "
+            f"{w.fe_elements} Hermite beam elements per link "
+            "(flexarm.validation.arm_fe; it represents a hinged link exactly)"
+            if w.fe_elements
+            else ""
+        )
+        + ":",
         "",
     ]
-    head = ["sigma [N m/rad]"]
+    out += [
+        "| shafts | sigma [N m/rad] | "
+        + " | ".join(f"{m} modes/link" for m in w.modes)
+        + (f" | FE, {w.fe_elements} el./link" if w.fe_elements else "")
+        + " |",
+        "|---|---|" + "---|" * (len(w.modes) + bool(w.fe_elements)),
+    ]
     for shafts in SHAFT_CASES:
-        head += [f"{shafts}, {m} modes/link" for m in w.modes]
-    rows = []
-    for a, s in enumerate(w.stiffnesses):
-        row = [format_stiffness(float(s))]
-        for shafts in SHAFT_CASES:
-            f, z = w.frequencies(shafts), w.zero_modes(shafts)
+        f, z, fe = w.frequencies(shafts), w.zero_modes(shafts), w.fe_frequencies(shafts)
+        for a, s in enumerate(w.stiffnesses):
+            cells = [shafts, format_stiffness(float(s))]
             for b in range(len(w.modes)):
-                row.append(
-                    ", ".join(_f(v, ".3f") for v in f[a, b, :2]) + f" [{int(z[a, b])}]"
+                cells.append(
+                    ", ".join(_f(v, ".4f") for v in f[a, b, :2]) + f" [{int(z[a, b])}]"
                 )
-        rows.append(row)
-    out += _table(head, rows)
+            if w.fe_elements:
+                cells.append(", ".join(_f(v, ".4f") for v in fe[a, :2]))
+            out.append("| " + " | ".join(cells) + " |")
+    out.append("")
+    if w.fe_elements:
+        dev = {
+            sh: float(
+                np.nanmax(
+                    np.abs(
+                        w.frequencies(sh)[:, -1, :2] / w.fe_frequencies(sh)[:, :2] - 1
+                    )
+                )
+            )
+            for sh in SHAFT_CASES
+        }
+        out.append(
+            f"With {w.modes[-1]} modes per link the assumed-modes frequencies agree "
+            "with "
+            f"the finite elements to {100 * dev['held']:.2g} % (held) and "
+            f"{100 * dev['free']:.2g} % (free)."
+        )
+        out.append("")
     out += ["Data: [whole_arm_frequencies.csv](whole_arm_frequencies.csv).", ""]
     return out
 
