@@ -8,6 +8,7 @@ normalisation (16)); ``smooth_link_modes`` gives arbitrary smooth shapes with
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -49,6 +50,7 @@ def _bc_matrix(omega_l, L, rho, EI, sigma, tip):
     return np.array([row0, row1, row2, row3])
 
 
+@functools.lru_cache(maxsize=64)
 def exact_link_modes(
     length, rho, EI, sigma=math.inf, tip=None, n_modes=2, scale=None
 ) -> LinkModes:
@@ -59,7 +61,7 @@ def exact_link_modes(
     def det(om):
         return np.linalg.det(_bc_matrix(om, length, rho, EI, sigma, tip))
 
-    grid = np.linspace(0.05, 4.0 * (n_modes + 1) + 2.0, 4000)
+    grid = np.linspace(0.05, 4.0 * (n_modes + 1) + 2.0, 1500)
     vals = np.array([det(g) for g in grid])
     roots = []
     for k in range(len(grid) - 1):

@@ -317,7 +317,9 @@ def _joint_response(accel, n_q, t_end):
         u = np.array([0.4, 0.1]) * math.sin(math.pi * t / t_end) ** 2
         return np.concatenate([x[n_q:], accel(x[:n_q], x[n_q:], u)])
 
-    sol = solve_ivp(rhs, (0, t_end), np.zeros(2 * n_q), rtol=1e-9, atol=1e-11)
+    sol = solve_ivp(
+        rhs, (0, t_end), np.zeros(2 * n_q), method="DOP853", rtol=1e-9, atol=1e-11
+    )
     assert sol.success
     return sol.y[:2, -1]
 
@@ -339,9 +341,12 @@ def test_stiff_links_converge_to_the_rigid_two_link_arm(make_exact_modes):
         model = assemble_model(
             arm, _table1_modes(arm, make_exact_modes, 1), damping="none"
         )
-        errors.append(
-            np.abs(_joint_response(model.accelerations, model.n_q, t_end) - ref)
-        )
+        free, params = np.ones(model.n_q, dtype=bool), model.kernel_params
+
+        def flexible(q, qd, u, free=free, params=params):
+            return forward_dynamics(q, qd, u, free, params)
+
+        errors.append(np.abs(_joint_response(flexible, model.n_q, t_end) - ref))
     # measured: 2.2e-5 and 5.1e-7 of max |theta|
     assert errors[1].max() < 2e-6 * np.abs(ref).max()
     assert errors[1].max() < 0.1 * errors[0].max()
