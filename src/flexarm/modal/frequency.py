@@ -635,22 +635,160 @@ def _illinois(
     return a if abs(fa) < abs(fb) else b
 
 
-def _count(omega: float, s: float, mu: float, j: float, c: float) -> int:
-    """Wittrick–Williams count of roots below ``omega`` (rigid rotation excluded)."""
+@numba.njit(cache=True)
+def _count_nb(
+    omega: float, s: float, mu: float, j: float, c: float
+) -> int:  # pragma: no cover - compiled
+    """Wittrick–Williams count below ``omega``; steps off an exact pole."""
     for _ in range(4):
         if omega >= _SMALL:
-            n = int(_count_large(omega, s, mu, j, c))
-            if n != _POLE:
-                return n
+            n = _count_large(omega, s, mu, j, c)
         else:
-            n = int(_count_small(omega, s, mu, j, c))
-            if n != _POLE:
-                return n
-        # exactly at a clamped-clamped root (a pole): step off it
-        omega = math.nextafter(omega, math.inf)
-    raise ModalAnalysisError(  # pragma: no cover - four singular floats in a row
-        f"dynamic stiffness singular at Omega={omega!r}"
-    )
+            n = _count_small(omega, s, mu, j, c)
+        if n != _POLE:
+            return n
+        omega = np.nextafter(omega, np.inf)
+    return _POLE
+
+
+@numba.njit(cache=True)
+def _polish(
+    lo: float, hi: float, clo: int, s: float, mu: float, j: float, c: float
+) -> float:  # pragma: no cover - compiled
+    """The single root in (lo, hi) given ``clo`` roots below ``lo``.
+
+    Regula falsi on the frequency function, accepted only if the count confirms it
+    (``clo`` roots just below, ``clo + 1`` just above); otherwise — no sign change,
+    or a function value drowned in round-off (e.g. a huge rank-one tip body) —
+    bisection on the count, which stays exact.
+    """
+    small = hi <= _SMALL
+    if small:
+        flo, fhi = _small_function(lo, s, mu, j, c), _small_function(hi, s, mu, j, c)
+    else:
+        flo, fhi = _fast_function(lo, s, mu, j, c), _fast_function(hi, s, mu, j, c)
+    r = math.nan
+    if fhi == 0.0:
+        r = hi
+    elif flo != 0.0 and (flo < 0.0) != (fhi < 0.0):
+        r = _illinois(lo, hi, flo, fhi, s, mu, j, c, small)
+    if lo < r <= hi:
+        # the count resolves a root to ~1e-12 relative in general, less where the
+        # dynamic stiffness is ill-conditioned: widen the check before giving up
+        for delta in (1e-12, 1e-9, 1e-6):
+            below, above = r * (1.0 - delta), r * (1.0 + delta)
+            ok_lo = below <= lo or _count_nb(below, s, mu, j, c) == clo
+            if ok_lo and (above >= hi or _count_nb(above, s, mu, j, c) == clo + 1):
+                return r
+    for _ in range(2200):
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:
+            break
+        if _count_nb(mid, s, mu, j, c) > clo:
+            hi = mid
+        else:
+            lo = mid
+    return 0.5 * (lo + hi)
+
+
+@numba.njit(cache=True)
+def _solve(
+    n: int, s: float, mu: float, j: float, c: float
+) -> tuple[np.ndarray, int]:  # pragma: no cover - compiled
+    """First ``n`` roots; status 0 ok, 1 no bracket, 2 no lowest root, 3 too few."""
+    out = np.full(n, np.nan)
+    points = [0.0]
+    counts = [0]
+    k = 1
+    while counts[-1] < n:
+        w = k * math.pi
+        points.append(w)
+        counts.append(_count_nb(w, s, mu, j, c))
+        k += 1
+        if k > 4 * n + 20:
+            return out, 1
+    if counts[1] > 0:
+        # roots below pi: walk down pi/2, 1, 1/2, 1/4, ... until none lies below, so
+        # that no interval straddles the basis switch at Omega = 1
+        low_w = [0.0]
+        low_c = [0]
+        low_w.pop()
+        low_c.pop()
+        w = 0.5 * math.pi
+        found = False
+        for _ in range(2100):
+            cw = _count_nb(w, s, mu, j, c)
+            low_w.append(w)
+            low_c.append(cw)
+            if cw == 0:
+                found = True
+                break
+            w = _SMALL if w > _SMALL else 0.5 * w
+        if not found:
+            return out, 2
+        new_w = [0.0]
+        new_c = [0]
+        new_w.pop()
+        new_c.pop()
+        for i in range(len(low_w) - 1, -1, -1):
+            new_w.append(low_w[i])
+            new_c.append(low_c[i])
+        for i in range(1, len(points)):
+            new_w.append(points[i])
+            new_c.append(counts[i])
+        points, counts = new_w, new_c
+    # depth-first over intervals, lowest first: each holds counts[hi] - counts[lo]
+    st_lo = [0.0]
+    st_hi = [0.0]
+    st_clo = [0]
+    st_chi = [0]
+    for lst in (st_lo, st_hi):
+        lst.pop()
+    st_clo.pop()
+    st_chi.pop()
+    for i in range(len(points) - 2, -1, -1):
+        if counts[i + 1] > counts[i] and counts[i] < n:
+            st_lo.append(points[i])
+            st_hi.append(points[i + 1])
+            st_clo.append(counts[i])
+            st_chi.append(counts[i + 1])
+    found_n = 0
+    while len(st_lo) > 0 and found_n < n:
+        lo, hi = st_lo.pop(), st_hi.pop()
+        clo, chi = st_clo.pop(), st_chi.pop()
+        if chi - clo == 1:
+            out[found_n] = _polish(lo, hi, clo, s, mu, j, c)
+            found_n += 1
+            continue
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:  # closer than one ulp: coincident in double
+            for _ in range(chi - clo):
+                if found_n < n:
+                    out[found_n] = mid
+                    found_n += 1
+            continue
+        cm = min(max(_count_nb(mid, s, mu, j, c), clo), chi)
+        if chi > cm and cm < n:
+            st_lo.append(mid)
+            st_hi.append(hi)
+            st_clo.append(cm)
+            st_chi.append(chi)
+        if cm > clo:
+            st_lo.append(lo)
+            st_hi.append(mid)
+            st_clo.append(clo)
+            st_chi.append(cm)
+    if found_n < n:
+        return out, 3
+    return np.sort(out), 0
+
+
+def _count(omega: float, s: float, mu: float, j: float, c: float) -> int:
+    """Wittrick–Williams count of roots below ``omega`` (rigid rotation excluded)."""
+    n = int(_count_nb(float(omega), s, mu, j, c))
+    if n == _POLE:  # pragma: no cover - four singular floats in a row
+        raise ModalAnalysisError(f"dynamic stiffness singular at Omega={omega!r}")
+    return n
 
 
 def count_roots_below(
@@ -684,44 +822,6 @@ def count_roots_below(
 
 
 # ----------------------------------------------------------------------- roots
-def _polish(
-    lo: float, hi: float, clo: int, s: float, mu: float, j: float, c: float
-) -> float:
-    """The single root in (lo, hi) given ``clo`` roots below ``lo``.
-
-    Regula falsi on the frequency function, accepted only if the count confirms it
-    (``clo`` roots just below, ``clo + 1`` just above); otherwise — no sign change,
-    or a function value drowned in round-off (e.g. a huge rank-one tip body) —
-    bisection on the count, which stays exact.
-    """
-    small = hi <= _SMALL
-    fn = _small_function if small else _fast_function
-    flo, fhi = float(fn(lo, s, mu, j, c)), float(fn(hi, s, mu, j, c))
-    r = math.nan
-    if fhi == 0.0:
-        r = hi
-    elif flo != 0.0 and (flo < 0.0) != (fhi < 0.0):
-        r = float(_illinois(lo, hi, flo, fhi, s, mu, j, c, small))
-    if lo < r <= hi:
-        # the count resolves a root to ~1e-12 relative in general, less where the
-        # dynamic stiffness is ill-conditioned (s -> 0 with Omega -> 0): widen
-        for delta in (1e-12, 1e-9, 1e-6):
-            below, above = r * (1.0 - delta), r * (1.0 + delta)
-            if (below <= lo or _count(below, s, mu, j, c) == clo) and (
-                above >= hi or _count(above, s, mu, j, c) == clo + 1
-            ):
-                return r
-    for _ in range(2200):
-        mid = 0.5 * (lo + hi)
-        if mid in (lo, hi):
-            break
-        if _count(mid, s, mu, j, c) > clo:
-            hi = mid
-        else:
-            lo = mid
-    return 0.5 * (lo + hi)
-
-
 def solve_frequency_equation(
     n_modes: int, s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0
 ) -> FloatArray:
@@ -769,61 +869,12 @@ def solve_frequency_equation(
     n = int(n_modes)
     s, mu, j, c = validate_dimensionless(s, mu, j, c)
 
-    def count(w: float) -> int:
-        return _count(w, s, mu, j, c)
-
-    # coarse points: multiples of pi until n roots lie below the last one
-    points = [0.0]
-    counts = [0]
-    k = 1
-    while counts[-1] < n:
-        points.append(k * math.pi)
-        counts.append(count(k * math.pi))
-        k += 1
-        if k > 4 * MAX_MODES + 10:  # pragma: no cover - count >= J0 - 1 ~ k - 2
-            raise ModalAnalysisError(f"could not bracket {n} roots (s={s}, mu={mu})")
-    if counts[1] > 0:
-        # roots below pi: walk down pi/2, 1, 1/2, 1/4, ... until none lies below, so
-        # that no interval straddles the basis switch at Omega = 1
-        below: list[tuple[float, int]] = []
-        w = 0.5 * math.pi
-        for _ in range(2100):
-            below.append((w, count(w)))
-            if below[-1][1] == 0:
-                break
-            w = _SMALL if w > _SMALL else 0.5 * w
-        else:
-            raise ModalAnalysisError("could not isolate the lowest root from zero")
-        below.reverse()
-        points = [w for w, _ in below] + points[1:]
-        counts = [m for _, m in below] + counts[1:]
-
-    roots: list[float] = []
-    stack = [
-        (points[i], points[i + 1], counts[i], counts[i + 1])
-        for i in range(len(points) - 1)
-        if counts[i + 1] > counts[i] and counts[i] < n
-    ]
-    stack.reverse()
-    while stack:
-        lo, hi, clo, chi = stack.pop()
-        if chi - clo == 1:
-            roots.append(_polish(lo, hi, clo, s, mu, j, c))
-            continue
-        mid = 0.5 * (lo + hi)
-        if mid <= lo or mid >= hi:
-            # closer than one ulp: coincident to machine precision
-            roots.extend([mid] * (chi - clo))
-            continue
-        cm = count(mid)
-        cm = min(max(cm, clo), chi)
-        upper = (mid, hi, cm, chi) if chi > cm and cm < n else None
-        lower = (lo, mid, clo, cm) if cm > clo else None
-        if upper is not None:
-            stack.append(upper)
-        if lower is not None:
-            stack.append(lower)
-    out = np.sort(np.array(roots[:n] if len(roots) >= n else roots, dtype=float))
-    if out.shape[0] < n:
-        raise ModalAnalysisError(f"found {out.shape[0]} of {n} roots")
-    return out[:n]
+    roots, status = _solve(n, s, mu, j, c)
+    if status != 0:
+        what = {
+            1: f"could not bracket {n} roots",
+            2: "could not isolate the lowest root from zero",
+            3: f"found fewer than {n} roots",
+        }[int(status)]
+        raise ModalAnalysisError(f"{what} (s={s:g}, mu={mu:g}, j={j:g}, c={c:g})")
+    return roots
