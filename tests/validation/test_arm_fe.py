@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -273,6 +274,26 @@ def test_true_axial_stiffness_leaves_low_modes_unchanged():
         arm_fe_model(table1(300.0), n_elements=16, axial_rigidity=EA_TABLE1), 4
     ).omega
     np.testing.assert_allclose(straight_ea, straight, rtol=1e-10)
+
+
+@pytest.mark.parametrize("shafts", ["held", "free"])
+def test_inextensible_coordinates_keep_every_element_length(shafts):
+    # Source: first-order inextensibility t . (U_b - U_a) = 0 per element, written
+    # here from the node geometry; every admissible motion must satisfy it, and the
+    # restriction must invert the transform.
+    theta = [0.7, -1.2]
+    model = arm_fe_model(table1(300.0), shafts=shafts, theta_ref=theta, n_elements=5)
+    u = np.r_[model.transform, np.zeros((1, model.n_dof))]  # row -1 reads fixed = 0
+    phi = 0.0
+    for i, dofs in enumerate(model.node_dofs):
+        phi += theta[i]
+        t = np.array([math.cos(phi), math.sin(phi)])
+        for a, b in itertools.pairwise(dofs):
+            stretch = t[0] * (u[b[0]] - u[a[0]]) + t[1] * (u[b[1]] - u[a[1]])
+            np.testing.assert_allclose(stretch, 0.0, atol=1e-14)
+    np.testing.assert_allclose(
+        model.restriction @ model.transform, np.eye(model.n_dof), atol=1e-15
+    )
 
 
 @settings(max_examples=10, deadline=None)

@@ -125,6 +125,10 @@ class ArmFEModel:
         Reduced ``K`` [SI] and ``M`` [SI], symmetric; ``M`` positive definite.
     transform : ndarray, shape (n_dof, N)
         Full nodal DOFs from reduced coordinates.
+    restriction : ndarray, shape (N, n_dof)
+        Reduced coordinates of admissible nodal DOFs: ``restriction @ transform = I``.
+        Inextensible: the rotations and, per node, the displacement normal to the
+        link; else the identity.
     n_rigid : int
         Number of zero-frequency (mechanism) modes: one per free joint and per
         held joint with ``sigma = 0``.
@@ -146,6 +150,7 @@ class ArmFEModel:
     stiffness_matrix: FloatArray
     mass_matrix: FloatArray
     transform: FloatArray
+    restriction: FloatArray
     n_rigid: int
     node_x: tuple[FloatArray, ...]
     node_dofs: tuple[FloatArray, ...]
@@ -327,7 +332,6 @@ def arm_fe_model(
 
     K = np.zeros((n_dof, n_dof))
     M = np.zeros((n_dof, n_dof))
-    constraints: list[np.ndarray] = []
     for i, dofs6, angle in elements:
         link = arm.links[i]
         h = link.length / counts[i]
@@ -351,14 +355,6 @@ def arm_fe_model(
         idx = dofs6[live]
         K[np.ix_(idx, idx)] += k_glob[np.ix_(live, live)]
         M[np.ix_(idx, idx)] += m_glob[np.ix_(live, live)]
-        if ea is None:
-            row = np.zeros(n_dof)
-            # first-order inextensibility: t . (U_b - U_a) = 0
-            for d, coef in zip(dofs6[[0, 1, 3, 4]], (-c, -s, c, s), strict=True):
-                if d >= 0:
-                    row[d] += coef
-            if np.any(row):
-                constraints.append(row)
     for a, b, sigma in springs:
         K[a, a] += sigma
         if b >= 0:
@@ -369,10 +365,10 @@ def arm_fe_model(
         if d >= 0 and value > 0.0:
             M[d, d] += value
 
-    if constraints:
-        T = scipy.linalg.null_space(np.vstack(constraints))
+    if ea is None:
+        T, R = _inextensible_transform(node_dofs, th, n_dof)
     else:
-        T = np.eye(n_dof)
+        T, R = np.eye(n_dof), np.eye(n_dof)
     Kr = T.T @ K @ T
     Mr = T.T @ M @ T
     Kr = 0.5 * (Kr + Kr.T)
@@ -388,12 +384,51 @@ def arm_fe_model(
         stiffness_matrix=Kr,
         mass_matrix=Mr,
         transform=T,
+        restriction=R,
         n_rigid=n_rigid,
         node_x=tuple(node_x),
         node_dofs=tuple(node_dofs),
         shaft_dofs=tuple(shaft_dofs),
         _outputs=outputs,
     )
+
+
+def _inextensible_transform(
+    node_dofs: list[np.ndarray], th: FloatArray, n_dof: int
+) -> tuple[FloatArray, FloatArray]:
+    """Nodal DOFs of links that keep their length, to first order.
+
+    Every element keeps ``t . (U_b - U_a) = 0``, so along link i all nodes share the
+    axial displacement of its base, ``U_k = (t_i . U_0) t_i + v_k n_i``: the free
+    coordinates are the rotations and one transverse ``v_k`` per node beyond the base.
+    """
+    translations = {int(d) for dofs in node_dofs for d in dofs[1:, :2].ravel()}
+    rotations = [d for d in range(n_dof) if d not in translations]
+    n_red = len(rotations) + sum(dofs.shape[0] - 1 for dofs in node_dofs)
+    T = np.zeros((n_dof, n_red))
+    R = np.zeros((n_red, n_dof))
+    for j, d in enumerate(rotations):
+        T[d, j] = 1.0
+        R[j, d] = 1.0
+    j = len(rotations)
+    phi = 0.0
+    for i, dofs in enumerate(node_dofs):
+        phi += float(th[i])
+        t = (math.cos(phi), math.sin(phi))
+        n = (-math.sin(phi), math.cos(phi))
+        axial = np.zeros(n_red)
+        for comp in range(2):
+            d = int(dofs[0, comp])
+            if d >= 0:
+                axial += t[comp] * T[d]
+        for k in range(1, dofs.shape[0]):
+            for comp in range(2):
+                d = int(dofs[k, comp])
+                T[d] = t[comp] * axial
+                T[d, j] += n[comp]
+                R[j, d] = n[comp]
+            j += 1
+    return T, R
 
 
 def _output_rows(

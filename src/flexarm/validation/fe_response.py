@@ -108,8 +108,8 @@ def paper_initial_displacement(
         if shaft is not None:
             put(shaft, rot)  # theta_i = 0: shaft i turns with the tip of link i-1
         start = start + arm.links[i].length * t
-    # T has orthonormal columns and u lies in its range by construction
-    return np.asarray(model.transform.T @ u, dtype=float)
+    # u is admissible (links keep their length) by construction
+    return np.asarray(model.restriction @ u, dtype=float)
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
