@@ -231,10 +231,11 @@ def _pinned_free_root(k):
 @pytest.mark.parametrize("mu", [1e4, 1e5])
 def test_nearly_coincident_roots_are_both_found(mu):
     # Hinged link, tip body = point mass mu on a rigid arm reaching back by
-    # d = 1/Omega_4 (pinned-free root 4), i.e. onto the node of that mode's tangent:
-    # Omega_4 stays an exact root and a second root sits within ~1/mu of it.
+    # d = phi(l)/phi'(l) = tanh(Omega_4)/Omega_4 of pinned-free mode 4 (tan = tanh),
+    # i.e. onto that mode's tangent node: the mass stays at rest in that mode, so
+    # Omega_4 remains an exact root, and a second root sits within ~1/mu of it.
     w4 = _pinned_free_root(4)
-    d = -1.0 / w4
+    d = -math.tanh(w4) / w4
     j, c = mu * d * d, mu * d
     got = solve_frequency_equation(6, 0.0, mu, j, c)
     # second method: both roots of the paper's Delta_2 at 40 digits (mpmath)
@@ -289,3 +290,23 @@ def test_bad_mode_count_raises(n):
 def test_bad_trial_frequency_raises():
     with pytest.raises(ParameterError, match="`omega`"):
         count_roots_below(0.0, 1.0)
+
+
+@settings(max_examples=20, deadline=None)
+@given(k=st.integers(1, 5), log_mu=st.floats(2.0, 4.5))
+def test_close_root_pairs_on_random_nodes(k, log_mu):
+    # as above for pinned-free mode k: Omega_k stays a root exactly and a second one
+    # joins it within ~1/mu; both must be there, each counted once
+    wk = _pinned_free_root(k)
+    mu = 10.0**log_mu
+    d = -math.tanh(wk) / wk
+    got = solve_frequency_equation(k + 3, 0.0, mu, mu * d * d, mu * d)
+    assert np.all(np.diff(got) > 0.0)
+    nearest = np.argmin(np.abs(got - wk))
+    np.testing.assert_allclose(got[nearest], wk, rtol=1e-9)
+    gaps = np.abs(got - wk)
+    gaps[nearest] = np.inf
+    assert gaps.min() < 5.0 / mu * wk
+    mids = np.concatenate([[0.5 * got[0]], 0.5 * (got[1:] + got[:-1])])
+    counts = [count_roots_below(m, 0.0, mu, mu * d * d, mu * d) for m in mids]
+    assert counts == list(range(k + 3))

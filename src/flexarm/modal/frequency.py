@@ -22,9 +22,21 @@ The number of roots below a trial ``Omega`` is counted exactly with the
 Wittrick–Williams algorithm: ``J0`` (clamped–clamped roots of the bare beam below
 ``Omega``) plus the number of negative eigenvalues of the dynamic stiffness of the
 restrained link (spring at the base, rigid tip body), minus one at ``s = 0`` for the
-rigid rotation at ``Omega = 0`` (which MODEL.md §2 excludes from the modes).  Roots are
-bracketed by bisection on that count until each interval holds exactly one, then
-polished with Brent's method on the (pole-free) boundary determinant.
+rigid rotation at ``Omega = 0`` (which MODEL.md §2 excludes from the modes). Next to a
+root the smallest eigenvalue of that matrix drowns in round-off (worst where a
+clamped–clamped pole lies within ``~e^-Omega`` of the root, as for high modes); its
+sign is then restored from the determinant identity
+``det D = F(Omega) (1 + s/Omega) / den`` with ``F`` the bounded frequency function
+below and ``den = (1 - cos cosh) / cosh``, both accurate to round-off.
+
+Roots are bracketed by bisection on the count until each interval holds exactly one,
+then polished by Illinois regula falsi on a bounded, pole-free frequency function:
+for ``Omega >= 1`` the paper's ``s Delta_1 + Delta_2`` (nondimensional, erratum
+applied) divided by ``cosh Omega`` and by positive weights, so that only
+``cos, sin, tanh, sech`` appear; for ``Omega < 1`` the Krylov–Duncan determinant with
+its ``Omega^4`` factor taken out. A polished root is accepted only if the count
+confirms it; otherwise bisection on the count continues to round-off. The kernels are
+compiled with numba (cached).
 
 References
 ----------
