@@ -179,6 +179,30 @@ class ArmModel:
             self.kernel_params,
         )
 
+    def rhs(
+        self,
+        t: float,
+        x: ArrayLike,
+        u: ArrayLike | None = None,
+        held: Sequence[bool] | None = None,
+    ) -> FloatArray:
+        """State derivative ``dx/dt = [qd, qdd]``, shape (n_states,).
+
+        Parameters
+        ----------
+        t : float
+            Time [s] (unused: the model is autonomous; kept for the (t, x, u) order).
+        x : array_like, shape (n_states,)
+            State ``[q, qd]``.
+        u : array_like, shape (n,), optional
+            Joint torques [N m]; zero if omitted.
+        held : sequence of bool, optional
+            Held shafts, as in :meth:`accelerations`.
+        """
+        xv = self._vec("x", x, self.n_states)
+        q, qd = xv[: self.n_q], xv[self.n_q :]
+        return np.concatenate([qd, self.accelerations(q, qd, u, held)])
+
     def held_reactions(
         self,
         q: ArrayLike,

@@ -1,0 +1,95 @@
+"""linearize: A, B against finite-difference Jacobians of rhs; poles against modes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from flexarm.analysis import linearize, whole_arm_modes
+from flexarm.dynamics import assemble_model
+from flexarm.exceptions import ParameterError
+from flexarm.models import tekweme_two_link
+
+
+def _fd_jacobians(model, x0, u0, held, free):
+    """Five-point central differences of rhs on the reduced state [q_f, qd_f]."""
+    idx = np.concatenate([np.flatnonzero(free), model.n_q + np.flatnonzero(free)])
+
+    def f(xr, u):
+        x = x0.copy()
+        x[idx] = xr
+        return model.rhs(0.0, x, u, held)[idx]
+
+    xr0 = x0[idx]
+
+    def d(fun, z0, h):
+        cols = []
+        for k in range(z0.size):
+            e = np.zeros(z0.size)
+            e[k] = h
+            cols.append(
+                (fun(z0 - 2 * e) - 8 * fun(z0 - e) + 8 * fun(z0 + e) - fun(z0 + 2 * e))
+                / (12 * h)
+            )
+        return np.array(cols).T
+
+    A = d(lambda z: f(z, u0), xr0, 1e-4)
+    B = d(lambda v: f(xr0, v), u0, 1e-3)
+    return A, B
+
+
+@pytest.fixture(scope="module")
+def gravity_arm():
+    arm = tekweme_two_link(stiffness=300.0)
+    arm = type(arm)(
+        links=arm.links, joints=arm.joints, payload=arm.payload, gravity=9.81
+    )
+    return assemble_model(arm, damping="paper")
+
+
+@pytest.mark.parametrize("shafts", ["free", "held", (True, False)])
+def test_matrices_match_finite_differences_off_equilibrium(gravity_arm, shafts):
+    # q0 is not an equilibrium (gravity, a torque): the dM/dq qdd0 term is exercised
+    model = gravity_arm
+    q0 = np.array([0.4, -0.7, 0.003, -0.001, 0.002, 0.0005])
+    u0 = np.array([0.2, -0.1])
+    lin = linearize(model, q0, u0, shafts=shafts)
+    held = (
+        (False, False)
+        if shafts == "free"
+        else ((True, True) if shafts == "held" else shafts)
+    )
+    x0 = np.concatenate([q0, np.zeros(model.n_q)])
+    A, B = _fd_jacobians(model, x0, u0, held, lin.free)
+    np.testing.assert_allclose(lin.A, A, rtol=0, atol=1e-6 * np.abs(A).max())
+    np.testing.assert_allclose(lin.B, B, rtol=0, atol=1e-8 * np.abs(B).max())
+
+
+def test_undamped_poles_are_whole_arm_frequencies():
+    # second method: eig(A) = +- i w of the generalised eigenproblem (K, M)
+    model = assemble_model(tekweme_two_link(stiffness=150.0), damping="none")
+    for shafts in ("free", "held"):
+        lin = linearize(model, shafts=shafts)
+        poles = lin.poles()
+        w = np.sort(np.abs(poles.imag))[::2]
+        modes = whole_arm_modes(model, shafts)
+        np.testing.assert_allclose(
+            w[modes.n_zero :], modes.omega[modes.n_zero :], rtol=1e-9
+        )
+        np.testing.assert_allclose(poles.real, 0.0, atol=1e-6)
+
+
+def test_labels_and_errors():
+    model = assemble_model(tekweme_two_link(stiffness=300.0), damping="none")
+    lin = linearize(model, shafts="held")
+    assert lin.state_labels[0] == "delta_1_1 [m]"
+    assert lin.n_states == 8
+    np.testing.assert_array_equal(lin.C, np.eye(8))
+    with pytest.raises(ParameterError, match="`q0`"):
+        linearize(model, np.zeros(2))
+    with pytest.raises(ParameterError, match="`u0`"):
+        linearize(model, None, [math.nan, 0.0])
+    with pytest.raises(ParameterError, match="`shafts`"):
+        linearize(model, shafts="clamped")
