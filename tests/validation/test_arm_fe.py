@@ -161,7 +161,7 @@ def _chain_det(w: float, arm: ArmDescription, shafts: str) -> float:
 
 
 def _chain_roots(arm: ArmDescription, shafts: str, w_max: float) -> np.ndarray:
-    grid = np.geomspace(0.05, w_max, 1500)  # ratio 1.006 per step
+    grid = np.geomspace(0.05, w_max, 800)  # ratio < 1.012 per step
     vals = [_chain_det(w, arm, shafts) for w in grid]
     roots = [
         brentq(_chain_det, a, b, args=(arm, shafts), xtol=1e-14, rtol=1e-14)

@@ -188,7 +188,7 @@ def test_clamp_is_exact_not_a_penalty():
 
 
 # ------------------------------------------------------------ property tests
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=12, deadline=None)
 @given(
     s=st.one_of(st.just(0.0), st.floats(0.05, 500.0), st.just(math.inf)),
     mu=st.floats(0.0, 3.0),

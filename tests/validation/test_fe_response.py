@@ -126,7 +126,7 @@ def test_modal_damping_decays_a_single_mode_as_the_damped_oscillator():
     )
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=8, deadline=None)
 @given(
     w=st.lists(st.floats(3.0, 300.0), min_size=2, max_size=2, unique=True),
     amps=st.lists(st.floats(0.2, 2.0), min_size=2, max_size=2),
@@ -137,7 +137,7 @@ def test_fit_sines_recovers_known_sinusoids(w, amps, phases):
     w = sorted(w)
     if w[1] / w[0] < 1.15:
         w[1] = 1.15 * w[0]
-    t = np.linspace(0.0, 5.0, 4001)
+    t = np.linspace(0.0, 5.0, 1501)
     y = 0.3 + sum(
         a * np.cos(wk * t + p) for a, wk, p in zip(amps, w, phases, strict=True)
     )

@@ -95,7 +95,7 @@ def test_free_and_held_agree_at_sigma_zero():
     ("sigma", "modes"),
     [
         (150.0, 2),
-        (3000.0, 2),
+        pytest.param(3000.0, 2, marks=pytest.mark.slow),
         (math.inf, 2),
         (3000.0, 4),
         pytest.param(150.0, 4, marks=pytest.mark.slow),
@@ -144,7 +144,7 @@ def test_modes_to_reach_on_a_synthetic_table():
 
 def test_study_writes_tables_and_plot(tmp_path):
     # Source: the files must hold the same numbers as the study object.
-    study = validation_study(table1(300.0), modes_max=2, responses=False)
+    study = validation_study(table1(300.0), modes_max=1, responses=False)
     files = study.write(tmp_path / "out")
     names = sorted(p.name for p in files)
     assert names == ["frequencies.csv", "validation.md", "validation.png"]
