@@ -429,3 +429,24 @@ def test_bad_inputs_are_rejected(three_link, make_exact_modes):
         assemble_model(arm.with_stiffness(100.0), modes)
     with pytest.raises(ParameterError, match="`theta_ref`"):
         assemble_model(arm, modes, theta_ref=[0.0, 0.0])
+
+
+def test_energy_is_conserved_without_damping_and_input(make_exact_modes):
+    # MODEL.md §4: u = 0, D = 0 -> T + V constant; a wrong h breaks this at O(h error)
+    arm = _table1_arm(sigma=150.0, gravity=9.81)
+    model = assemble_model(arm, _table1_modes(arm, make_exact_modes), damping="none")
+    free, params = np.ones(model.n_q, dtype=bool), model.kernel_params
+    u = np.zeros(2)
+
+    def rhs(t, x):
+        q, qd = x[: model.n_q], x[model.n_q :]
+        return np.concatenate([qd, forward_dynamics(q, qd, u, free, params)])
+
+    x0 = np.zeros(model.n_states)
+    x0[:2] = [0.3, -0.5]
+    x0[2] = 0.01
+    x0[model.n_q : model.n_q + 2] = [1.5, -2.0]
+    sol = solve_ivp(rhs, (0, 0.5), x0, method="DOP853", rtol=1e-11, atol=1e-13)
+    assert sol.success
+    E = [model.total_energy(x[: model.n_q], x[model.n_q :]) for x in sol.y.T[::10]]
+    np.testing.assert_allclose(E, E[0], rtol=1e-8)
