@@ -107,10 +107,15 @@ def test_release_starts_from_the_static_deflection(study):
 
 
 def test_second_run_gives_the_same_numbers(study, tmp_path):
-    # the numbers do not depend on drawing; the second run skips the figures
+    # Tables byte for byte; the figures do not enter the numbers, so the second run
+    # skips them (two separate `flexarm reproduce` runs also write identical figures).
     again = reproduce(tmp_path / "again", formats=(), **FAST)
-    for name in ("table2.csv", "release_summary.csv", "whole_arm_frequencies.csv"):
-        assert (again.out / name).read_text() == (study.out / name).read_text(), name
+    names = sorted(p.name for p in study.out.iterdir() if p.suffix == ".csv")
+    assert names == sorted(p.name for p in again.out.glob("*.csv"))
+    assert len(names) == 3
+    for name in [*names, "table2.md"]:
+        a, b = (study.out / name).read_bytes(), (again.out / name).read_bytes()
+        assert a == b, name
 
 
 @pytest.mark.slow

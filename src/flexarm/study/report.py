@@ -586,8 +586,10 @@ def render_markdown(res: StudyResult, files: Sequence[Path]) -> str:
     lines += [
         "## Reproducibility",
         "",
-        f"Study computed in {res.elapsed:.1f} s (wall time, including compilation). "
-        "Every number is deterministic: a second run writes the same tables.",
+        "Regenerate with `flexarm reproduce` (the arm file, if any, as argument; "
+        f"duration {res.duration:g} s, damping {res.damping}). The study is "
+        "deterministic: a second run writes the same files, this report included "
+        "(the wall time is shown by the command, not written here).",
         "",
         "Files: " + ", ".join(f"[{p.as_posix()}]({p.as_posix()})" for p in files),
         "",
