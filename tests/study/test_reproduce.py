@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from flexarm.study.paper import PAPER_STIFFNESSES, PAPER_TABLE2_HZ
-from flexarm.study.reproduce import reproduce
+from flexarm.study.reproduce import is_paper_arm, reproduce
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 FAST = {"duration": 0.2, "convergence_modes": (2, 3)}
@@ -131,3 +131,21 @@ def test_full_study_under_a_minute(tmp_path):
     held = [res.release("held", s).tip_frequencies_hz[0] for s in PAPER_STIFFNESSES]
     assert np.all(np.diff(held) > 0)
     np.testing.assert_allclose(held, res.whole_arm.held_hz[:, 0, 0], rtol=0.02)
+
+
+def test_report_states_the_verdict_and_the_static_check(study):
+    report = (study.out / "report.md").read_text(encoding="utf-8")
+    # MODEL.md §5: held shafts reproduce the paper; free ones cannot.
+    assert "this reading reproduces the paper's conclusion" in report
+    assert "The free reading therefore cannot support the paper's conclusion" in report
+    assert "Shafts held: link 1 stays within" in report
+    table = read_csv(study.out / "table2.csv")
+    f11 = next(r for r in table if r["frequency"] == "f11")
+    assert f"{float(f11['computed_Hz']):.4f}" in report
+
+
+def test_paper_arm_is_recognised(table1):
+    # Table 1 typed in from the paper (conftest) is the shipped preset's arm.
+    assert is_paper_arm(table1)
+    assert is_paper_arm(table1.with_stiffness(math.inf).with_modes(4))
+    assert not is_paper_arm(table1.with_link(1, length=0.6))

@@ -18,6 +18,7 @@ import numpy as np
 
 from flexarm._typing import FloatArray
 from flexarm.modal.tip_loads import tip_loads
+from flexarm.simulation.simulate import DEFAULT_ATOL, DEFAULT_RTOL
 from flexarm.study.paper import PAPER_TIP_DEFLECTION
 from flexarm.study.table2 import format_stiffness
 from flexarm.study.transient import SHAFT_CASES
@@ -120,7 +121,8 @@ def _method(res: StudyResult) -> list[str]:
         "* Released arm (Figs 7-8): the assembled nonlinear model (21), "
         "M(q) qdd + h(q, qd) + D qd + K q = Q u, with "
         f"{res.arm.links[0].modes} assumed modes per link, integrated by DOP853 for "
-        f"{res.duration:g} s. Damping: **{res.damping}**"
+        f"{res.duration:g} s (local error tolerances rtol = {DEFAULT_RTOL:g}, "
+        f"atol = {DEFAULT_ATOL:g}). Damping: **{res.damping}**"
         + (
             " (the paper's rule D_jj = 0.1 sqrt(K_jj) on the modal coordinates, "
             "zero on the joints; a modal damping ratio of about 0.05/sqrt(P_i) ~ 0.12)."
@@ -229,6 +231,36 @@ def _fits(res: StudyResult) -> list[str]:
         "distal masses and inertias) that the paper does not print."
     )
     out.append("")
+    return out
+
+
+def _slopes(res: StudyResult) -> list[str]:
+    b = res.base_slopes
+    if b.size == 0:
+        return []
+    labels = [
+        f"phi_{i + 1}{j + 1}'(0)"
+        for i in range(res.arm.n_links)
+        for j in range(min(2, res.arm.links[i].modes))
+    ]
+    rows = [
+        [format_stiffness(float(s)), *(f"{v:.4f}" for v in b[a])]
+        for a, s in enumerate(res.table.stiffnesses)
+    ]
+    out = ["Base slope of each mode [1/m] (signed with a positive tip value):", ""]
+    out += _table(["sigma [N m/rad]", *labels], rows)
+    order = np.argsort(res.table.stiffnesses)
+    mags = np.abs(b[order])
+    falling = bool(np.all(np.diff(mags, axis=0) <= 1e-12))
+    clamped_zero = bool(
+        np.all(mags[-1] == 0.0) and math.isinf(float(res.table.stiffnesses[order[-1]]))
+    )
+    if falling and clamped_zero:
+        out.append(
+            "As sigma grows the base slope of every mode falls to exactly zero at the "
+            "clamp and the shapes approach the clamped ones, as the paper observes."
+        )
+        out.append("")
     return out
 
 
@@ -564,11 +596,7 @@ def render_markdown(res: StudyResult, files: Sequence[Path]) -> str:
                 res.files,
                 f"Mode shape phi_{i + 1}{j + 1} for each sigma (clamped dashed).",
             )
-    lines.append(
-        "As sigma grows the base slope phi'(0) of every mode tends to zero and the "
-        "shapes approach the clamped ones, as the paper observes."
-    )
-    lines.append("")
+    lines += _slopes(res)
     lines += ["## Figs 7-8: the released arm", "", *_release(res)]
     lines += ["## Whole-arm frequencies, shafts held and free", "", *_whole_arm(res)]
     lines += ["## Dimensionless frequencies (the paper's future work)", ""]

@@ -78,6 +78,11 @@ class StudyResult:
         Damping rule of the simulations.
     elapsed : float
         Wall time of the study [s].
+    base_slopes : ndarray, shape (n_s, n_f)
+        Base slope ``phi_ij'(0)`` [1/m] of each mode of Table 2 (signed with a
+        positive tip value), by stiffness then mode.
+    notes : tuple of str
+        Remarks for the report.
     """
 
     out: Path
@@ -90,6 +95,7 @@ class StudyResult:
     duration: float
     damping: str
     elapsed: float
+    base_slopes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     notes: tuple[str, ...] = field(default=())
 
     def release(self, shafts: str, stiffness: float) -> ReleaseRun:
@@ -217,6 +223,16 @@ def reproduce(
 
         step("Figs 3-6: mode shapes" + ("" if draw else " (not drawn)"))
         by_sigma = [(s, modal_analysis(arm.with_stiffness(s))) for s in sig]
+        slopes = np.array(
+            [
+                [
+                    float(np.sign(lm.tip_value[j]) * lm.base_slope[j])
+                    for lm in modes
+                    for j in range(min(2, lm.n_modes))
+                ]
+                for _, modes in by_sigma
+            ]
+        )
         for i in range(arm.n_links if draw else 0):
             for j in range(min(2, arm.links[i].modes)):
                 fig = figures.mode_shape_figure(
@@ -276,6 +292,7 @@ def reproduce(
             duration=duration,
             damping=damping_name,
             elapsed=time.perf_counter() - start,
+            base_slopes=slopes,
             notes=notes,
         )
         from flexarm.study.report import write_report
@@ -293,6 +310,7 @@ def reproduce(
         duration=duration,
         damping=damping_name,
         elapsed=elapsed,
+        base_slopes=slopes,
         notes=notes,
     )
 
