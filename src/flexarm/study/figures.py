@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -33,7 +33,7 @@ __all__ = [
 #: Formats every figure is written in: a vector one and a raster one.
 FIGURE_FORMATS: tuple[str, ...] = ("svg", "png")
 
-_RC = {
+_RC: Any = {
     "font.size": 9.0,
     "axes.grid": True,
     "grid.alpha": 0.3,
@@ -51,10 +51,10 @@ def stiffness_label(sigma: float) -> str:
     return f"σ = {sigma:g} N m/rad"
 
 
-def line_styles(stiffnesses: Sequence[float]) -> list[dict[str, object]]:
+def line_styles(stiffnesses: Sequence[float]) -> list[dict[str, Any]]:
     """Colour and dash of each stiffness' curve: clamped dashed, black."""
     palette = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2")
-    out: list[dict[str, object]] = []
+    out: list[dict[str, Any]] = []
     k = 0
     for s in stiffnesses:
         if math.isinf(s):
@@ -132,7 +132,7 @@ def mode_shape_figure(
             phi = modes.shape(x)[mode - 1]
             if phi[-1] < 0.0:
                 phi = -phi
-            ax.plot(x, phi, label=stiffness_label(sigma), **style)  # type: ignore[arg-type]
+            ax.plot(x, phi, label=stiffness_label(sigma), **style)
         ax.axhline(0.0, color="0.5", linewidth=0.6)
         ax.set_xlabel(f"Position along link {link}, $x_{link}$ [m]")
         ax.set_ylabel(f"Mode shape $\\phi_{{{link}{mode}}}$ [-]")
@@ -174,7 +174,7 @@ def time_response_figure(
             for (sigma, t, value), style in zip(curves, styles, strict=True):
                 ax.plot(
                     t, scale * np.asarray(value), label=stiffness_label(sigma), **style
-                )  # type: ignore[arg-type]
+                )
             ax.set_ylabel(ylabel)
             ax.set_title(panel_title)
             ax.legend(loc="best", ncols=2)
