@@ -428,7 +428,7 @@ class ValidationStudy:
         rows: list[dict[str, object]] = []
         for case, conv in self.frequencies.items():
             k = conv.reference.size
-            ref = {"shafts": case, "modes": "FE"}
+            ref: dict[str, object] = {"shafts": case, "modes": "FE"}
             for j in range(k):
                 ref[f"f{j + 1}_hz"] = conv.reference[j] / (2 * math.pi)
                 ref[f"err{j + 1}"] = conv.reference_error[j]
