@@ -66,6 +66,20 @@ def test_assumed_modes_converge_to_fe_without_hub_inertia(sigma, shafts):
     np.testing.assert_allclose(conv.assumed_modes[-1], conv.reference, rtol=2e-5)
 
 
+def test_free_shafts_with_rotor_inertia_converge_and_feel_sigma():
+    # Source: FE reference with the shaft as its own DOF (checked against the chain
+    # determinant with rotor). With J_r > 0 a free shaft carries spring torque, so
+    # sigma matters; the assumed modes (J_r on dPhi_i, (18)) converge to the FE.
+    def arm(sigma: float) -> ArmDescription:
+        a = table1(sigma, hub_inertia=False)
+        return a.with_joint(0, rotor_inertia=2e-3).with_joint(1, rotor_inertia=2e-3)
+
+    conv = frequency_convergence(arm(300.0), shafts="free", modes_max=8)
+    np.testing.assert_allclose(conv.assumed_modes[-1], conv.reference, rtol=2e-5)
+    stiff = frequency_convergence(arm(math.inf), shafts="free", modes_max=1)
+    assert np.all(stiff.reference > conv.reference * (1 + 1e-3))
+
+
 @pytest.mark.parametrize("shafts", ["free", "held"])
 def test_hub_inertia_slows_but_does_not_stop_convergence(shafts):
     # Source: same FE reference. With J_h on the bracket (18) the link modes (9)-(12)
