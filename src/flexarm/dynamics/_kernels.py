@@ -116,29 +116,32 @@ def _assemble(q, qd, p, M, h, g, want_h):
     n = p.lengths.shape[0]
     N = q.shape[0]
     mmax = p.tip_value.shape[1]
-    Ar = np.zeros(N)  # dr_i/dq (real, imaginary parts)
-    Ai = np.zeros(N)
+    # one workspace allocation, sliced into views
+    work = np.zeros((12, N))
+    Ar = work[0]  # dr_i/dq (real, imaginary parts)
+    Ai = work[1]
+    dWr = work[2]  # (dW_i/dq) / W_i
+    dWi = work[3]
+    Br = work[4]  # dW_i/dq
+    Bi = work[5]
+    gphi = work[6]  # dPhi_i/dq
+    Pr = work[7]  # m0 A + c1 B, conj(c1) A + c2 B on the dense columns
+    Pi = work[8]
+    Qr = work[9]
+    Qi = work[10]
+    Hc = work[11]  # dPhi_i/dq on the dense columns
+    act = np.zeros(N, np.int64)
     ar = 0.0  # bias acceleration of r_i (qdd = 0)
     ai = 0.0
-    dWr = np.zeros(N)  # (dW_i/dq) / W_i
-    dWi = np.zeros(N)
-    Br = np.zeros(N)  # dW_i/dq
-    Bi = np.zeros(N)
-    gphi = np.zeros(N)  # dPhi_i/dq
-    act = np.zeros(N, np.int64)
-    Pr = np.zeros(N)  # m0 A + c1 B, conj(c1) A + c2 B on the dense columns
-    Pi = np.zeros(N)
-    Qr = np.zeros(N)
-    Qi = np.zeros(N)
-    Hc = np.zeros(N)  # dPhi_i/dq on the dense columns
     theta_sum = 0.0
     prod_e = 1.0 + 0j
     om = 0j  # Wdot_i / W_i
     extra = 0j  # sum_k edot_k^2 / (1 + i e_k)^2
     R = mmax + 2
     G = np.zeros((R, R))
-    z = np.zeros(R, np.complex128)
-    gam = np.zeros(mmax, np.complex128)
+    cwork = np.zeros(R + mmax, np.complex128)
+    z = cwork[:R]
+    gam = cwork[R:]
     grav = p.gravity
     for i in range(n):
         m = p.n_modes[i]
@@ -381,7 +384,7 @@ def model_terms(q, qd, params):
 
 @numba.njit(cache=True)
 def _cholesky_solve(A, b):
-    """Solve ``A x = b`` for symmetric positive definite ``A`` (overwritten)."""
+    """Solve ``A x = b`` for symmetric positive definite ``A``; both overwritten."""
     n = A.shape[0]
     for j in range(n):
         s = A[j, j]
@@ -396,7 +399,7 @@ def _cholesky_solve(A, b):
             for k in range(j):
                 s -= A[i, k] * A[j, k]
             A[i, j] = s / d
-    x = b.copy()
+    x = b  # overwritten
     for i in range(n):
         s = x[i]
         for k in range(i):
@@ -449,6 +452,8 @@ def forward_dynamics(q, qd, u, free, params):
     for k in range(N):
         if free[k]:
             nf += 1
+    if nf == N:
+        return _cholesky_solve(M, rhs)
     idx = np.empty(nf, np.int64)
     c = 0
     for k in range(N):
