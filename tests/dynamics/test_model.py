@@ -450,3 +450,65 @@ def test_energy_is_conserved_without_damping_and_input(make_exact_modes):
     assert sol.success
     E = [model.total_energy(x[: model.n_q], x[model.n_q :]) for x in sol.y.T[::10]]
     np.testing.assert_allclose(E, E[0], rtol=1e-8)
+
+
+@st.composite
+def random_models(draw):
+    """Arms of 1-3 links with 1-3 smooth modes each, random inertias and sigma."""
+    from flexarm.modal.link_modes import LinkModes
+
+    seed = draw(st.integers(0, 2**31 - 1))
+    n = draw(st.integers(1, 3))
+    counts = draw(st.lists(st.integers(1, 3), min_size=n, max_size=n))
+    rng = np.random.default_rng(seed)
+    sigmas = [float(rng.choice([0.0, 50.0, math.inf])) for _ in range(n)]
+    links, joints, modes = [], [], []
+    for m, sigma in zip(counts, sigmas, strict=True):
+        L, rho = rng.uniform(0.2, 1.0), rng.uniform(0.1, 2.0)
+        links.append(
+            FlexibleLink(length=L, linear_density=rho, flexural_rigidity=3.0, modes=m)
+        )
+        joints.append(
+            Joint(
+                stiffness=sigma,
+                hub_mass=rng.uniform(0, 0.5),
+                hub_inertia=rng.uniform(0, 1e-2),
+                rotor_inertia=rng.uniform(0, 1e-2),
+            )
+        )
+        beta_l = np.sort(rng.uniform(1.0, 8.0, m))
+        c = rng.normal(size=(m, 4))
+        c[:, 0] = -(c[:, 2] + c[:, 3] * np.exp(-beta_l))  # phi(0) = 0
+        modes.append(
+            LinkModes(
+                length=L,
+                linear_density=rho,
+                flexural_rigidity=3.0,
+                stiffness=sigma,
+                tip=TipLoad(),
+                scale=rho * L,
+                beta_l=beta_l,
+                coefficients=c,
+            )
+        )
+    arm = ArmDescription(
+        links=tuple(links),
+        joints=tuple(joints),
+        payload=TipPayload(mass=rng.uniform(0, 0.3), inertia=rng.uniform(0, 1e-3)),
+        gravity=9.81,
+    )
+    model = assemble_model(arm, tuple(modes), damping="none")
+    q, qd = _state(seed, model.n_q, n)
+    return model, q, qd
+
+
+@settings(max_examples=30, deadline=None)
+@given(case=random_models())
+def test_random_arms_spd_and_energy_identity(case):
+    # any basis: M SPD and 1/2 qd^T M qd equals the quadrature of the kinematics
+    model, q, qd = case
+    M = model.mass_matrix(q)
+    np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-14 * np.abs(M).max())
+    assert np.linalg.eigvalsh(M).min() > 0.0
+    T = model.kinetic_energy(q, qd)
+    np.testing.assert_allclose(0.5 * qd @ M @ qd, T, rtol=1e-11)
