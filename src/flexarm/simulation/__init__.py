@@ -1,1 +1,49 @@
-"""flexarm.simulation."""
+"""Time simulation: compiled DOP853 integration, torque inputs, results, scenarios."""
+
+from __future__ import annotations
+
+from flexarm.simulation.inputs import (
+    TorqueFunction,
+    TorqueTable,
+    as_torque,
+    bang_bang_torque,
+    constant_torque,
+    parse_torque_spec,
+    read_torque_table,
+    step_torque,
+    zero_torque,
+)
+from flexarm.simulation.scenarios import (
+    SCENARIOS,
+    paper_initial_state,
+    static_tip_deflection_state,
+)
+from flexarm.simulation.simulate import (
+    DEFAULT_ATOL,
+    DEFAULT_RTOL,
+    DEFAULT_SAMPLE_RATE,
+    simulate,
+)
+from flexarm.simulation.solution import Solution, contract_columns, metadata_path
+
+__all__ = [
+    "DEFAULT_ATOL",
+    "DEFAULT_RTOL",
+    "DEFAULT_SAMPLE_RATE",
+    "SCENARIOS",
+    "Solution",
+    "TorqueFunction",
+    "TorqueTable",
+    "as_torque",
+    "bang_bang_torque",
+    "constant_torque",
+    "contract_columns",
+    "metadata_path",
+    "paper_initial_state",
+    "parse_torque_spec",
+    "read_torque_table",
+    "simulate",
+    "static_tip_deflection_state",
+    "step_torque",
+    "zero_torque",
+]

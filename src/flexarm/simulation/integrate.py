@@ -58,6 +58,7 @@ STATUS_MESSAGES = {
     "not smooth)",
     -2: "the state or its derivative became non-finite (the solution diverged)",
     -3: "the maximum number of steps was exceeded",
+    -4: "a state component exceeded the divergence limit (the solution diverged)",
 }
 
 # Step-size control constants of Hairer's DOP853 and SciPy's implementation of it.
@@ -128,6 +129,7 @@ def _dop853_chunk(
     atol,
     h_max,
     max_steps,
+    y_limit,
     data,
     A,
     B,
@@ -250,6 +252,13 @@ def _dop853_chunk(
         if status != 0:
             break
         n_acc += 1
+        over = False
+        for k in range(n):
+            if abs(y_new[k]) > y_limit:
+                over = True
+        if over:
+            status = -4
+            break
         # dense output for all samples strictly inside (t, t_new), past i_stop too
         if i_next < n_t and t_eval[i_next] < t_new:
             for s in range(_N_STAGES + 1, _N_STAGES_EXTENDED):
@@ -421,6 +430,7 @@ class Integrator:
         max_step: float = math.inf,
         first_step: float | None = None,
         max_steps: int = 50_000_000,
+        y_limit: float = math.inf,
         n_chunks: int = 1,
         callback: Callable[[float], None] | None = None,
     ) -> IntegrationResult:
@@ -447,6 +457,9 @@ class Integrator:
             First step [s]; default chosen by Hairer's heuristic.
         max_steps : int
             Give up (status -3) after this many steps.
+        y_limit : float
+            Stop (status -4, diverged) when a step would give any ``|y_k| > y_limit``;
+            the state and samples are kept up to the step before.
         n_chunks : int
             Integrate the samples in this many pieces, calling ``callback(t)`` after
             each (progress reporting); the step sequence does not depend on it.
@@ -497,7 +510,7 @@ class Integrator:
         for i_stop in bounds:
             self._chunk(
                 state, y, f, te, out, int(i_stop), stops_all, rtol, atol, h_max,
-                int(max_steps), data, A, B, C, E3, E5, D,
+                int(max_steps), float(y_limit), data, A, B, C, E3, E5, D,
             )  # fmt: skip
             if callback is not None:
                 callback(float(state[0]))

@@ -20,7 +20,11 @@ import numpy as np
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm.exceptions import ParameterError, SimulationError
 from flexarm.simulation.inputs import TorqueFunction, TorqueTable, as_torque
-from flexarm.simulation.integrate import IntegrationResult, make_integrator
+from flexarm.simulation.integrate import (
+    STATUS_MESSAGES,
+    IntegrationResult,
+    make_integrator,
+)
 from flexarm.simulation.progress import ProgressBar
 from flexarm.simulation.solution import Solution
 
@@ -37,6 +41,8 @@ DEFAULT_RTOL = 1e-8
 DEFAULT_ATOL = 1e-10
 #: Default output samples per second [Hz].
 DEFAULT_SAMPLE_RATE = 500.0
+#: A run whose coordinates or rates exceed this (SI: rad, m, rad/s, m/s) has diverged.
+DIVERGENCE_LIMIT = 1e8
 
 
 def arm_integrator() -> Any:
@@ -323,6 +329,7 @@ def _run_compiled(
         atol=atol,
         max_step=max_step,
         n_chunks=chunks,
+        y_limit=DIVERGENCE_LIMIT,
         callback=report,
     )
 
@@ -366,6 +373,10 @@ def _run_scipy(
             if solver.status == "failed" or not np.all(np.isfinite(solver.y)):
                 status = -1 if solver.status == "failed" else -2
                 message = f"{msg}" if msg else "the state became non-finite (diverged)"
+                break
+            if np.max(np.abs(solver.y)) > DIVERGENCE_LIMIT:
+                status = -4
+                message = STATUS_MESSAGES[-4]
                 break
             n_steps += 1
             j = i
