@@ -73,7 +73,11 @@ def test_every_figure_is_a_valid_image(study):
         "fig_mode_shape_phi22",
         "fig7_relative_angle",
         "fig8_tip_displacement",
+        "fig8b_tip_position",
+        "fig_dimensionless_link1",
+        "fig_dimensionless_link2",
     ]
+    assert sorted(p.stem for p in study.out.glob("*.png")) == sorted(names)
     for name in names:
         png = study.out / f"{name}.png"
         svg = study.out / f"{name}.svg"

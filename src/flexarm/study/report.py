@@ -287,6 +287,19 @@ def _release(res: StudyResult) -> list[str]:
         "Fig. 8: link 2 tip deflection y_2(l_2) after release, shafts held (top) and "
         "free (bottom).",
     )
+    out += _image(
+        "fig8b_tip_position",
+        res.files,
+        "Fig. 8b: the arm tip's inertial displacement Y_0 across the stretched arm "
+        "(link 1 deflection, joint rotations and link 2 deflection together), shafts "
+        "held (top) and free (bottom).",
+    )
+    out.append(
+        "Which displacement the paper's Fig. 8 shows it does not say; Fig. 8 here is "
+        "the deflection y_2(l_2) of link 2 in its own frame, Fig. 8b the tip's "
+        "inertial displacement."
+    )
+    out.append("")
     out.append(
         "Dominant frequencies of the link 2 tip deflection (FFT of the response):"
     )

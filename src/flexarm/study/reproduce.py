@@ -342,8 +342,6 @@ def _release_figures(releases: Sequence[ReleaseRun], save: Callable) -> None:
         ),
         "fig7_relative_angle",
     )
-    n = len(releases[0].t)
-    del n
     save(
         figures.time_response_figure(
             panels_tip,
@@ -352,6 +350,26 @@ def _release_figures(releases: Sequence[ReleaseRun], save: Callable) -> None:
             scale=1e3,
         ),
         "fig8_tip_displacement",
+    )
+    panels_abs = [
+        (
+            title,
+            [
+                (r.stiffness, r.t[::2], r.tip_transverse[::2])
+                for r in releases
+                if r.shafts == shafts
+            ],
+        )
+        for (title, _), shafts in zip(panels_tip, SHAFT_CASES, strict=True)
+    ]
+    save(
+        figures.time_response_figure(
+            panels_abs,
+            ylabel="Tip position $Y_0$ [mm]",
+            title=f"Fig. 8b: arm tip displacement, inertial frame (damping: {damping})",
+            scale=1e3,
+        ),
+        "fig8b_tip_position",
     )
 
 

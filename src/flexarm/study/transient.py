@@ -75,6 +75,9 @@ class ReleaseRun:
         ``beta_2 = theta_2 + y_2'(0)`` [rad] (5).
     tip_deflection : ndarray, shape (n_t,)
         Tip deflection of the last link ``y_n(l_n)`` [m] in its own frame.
+    tip_transverse : ndarray, shape (n_t,)
+        Inertial Y0 coordinate of the arm's tip [m]: its displacement across the
+        stretched arm (which lies along X0), rigid motion included.
     tip_frequencies_hz : ndarray, shape (k,)
         Dominant frequencies of the tip deflection [Hz], strongest first.
     initial_tip_deflection : float
@@ -98,6 +101,7 @@ class ReleaseRun:
     t: FloatArray
     relative_angle: FloatArray
     tip_deflection: FloatArray
+    tip_transverse: FloatArray
     tip_frequencies_hz: FloatArray
     initial_tip_deflection: float
     initial_static_error: float
@@ -208,6 +212,7 @@ def release_run(
         t=np.asarray(sol.t, dtype=float),
         relative_angle=np.asarray(sol.relative_angles[1], dtype=float),
         tip_deflection=tip,
+        tip_transverse=np.asarray(sol.tip_position[1], dtype=float),
         tip_frequencies_hz=freqs,
         initial_tip_deflection=float(sol.link_deflections[0, 0]),
         initial_static_error=float(np.max(np.abs(y1[0] - static))),
