@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 import scipy.optimize
 
 from flexarm._typing import ArrayLike, FloatArray
@@ -352,15 +353,18 @@ def fit_sines(
         )
     guess = np.maximum(guess, 1.0001 * w_min)
 
+    span = max(float(tau[-1]), 1e-300)
+
     def design(w: FloatArray) -> FloatArray:
-        cols = [np.ones_like(tau), tau, tau * tau]
+        u = tau / span  # scaled polynomial columns keep the normal equations sound
+        cols = [np.ones_like(tau), u, u * u]
         for wk in w:
             cols += [np.cos(wk * tau), np.sin(wk * tau)]
         return np.column_stack(cols)
 
     def residual(w: FloatArray) -> FloatArray:
         A = design(w)
-        coef, *_ = np.linalg.lstsq(A, yy, rcond=None)
+        coef = scipy.linalg.solve(A.T @ A, A.T @ yy, assume_a="pos")
         return A @ coef - yy
 
     sol = scipy.optimize.least_squares(
@@ -383,6 +387,6 @@ def fit_sines(
         amplitude=amp[order],
         phase=np.array([math.remainder(p, 2.0 * math.pi) for p in phase[order]]),
         offset=float(coef[0]),
-        trend=float(coef[1]),
+        trend=float(coef[1]) / span,
         rms_residual=float(np.sqrt(np.mean(sol.fun**2))),
     )

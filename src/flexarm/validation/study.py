@@ -587,7 +587,7 @@ class ValidationStudy:
         ax.set_xlabel("Assumed modes per link [-]")
         ax.set_ylabel("|f_AM / f_FE - 1| [-]")
         ax.set_title("Whole-arm frequencies vs FE")
-        ax.legend(fontsize=7, ncol=2)
+        ax.legend(fontsize=7, ncol=2, loc="upper right")
         if self.responses:
             ax = axes[0, 1]
             shown = set()
@@ -603,7 +603,7 @@ class ValidationStudy:
             ax.set_xlabel("Time [s]")
             ax.set_ylabel("Tip displacement [m]")
             ax.set_title("Release scenario")
-            ax.legend(fontsize=7)
+            ax.legend(fontsize=7, loc="lower right")
         fig.tight_layout()
         p = Path(path)
         fig.savefig(p, dpi=120)
