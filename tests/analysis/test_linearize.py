@@ -64,7 +64,8 @@ def test_matrices_match_finite_differences_off_equilibrium(gravity_arm, shafts):
     x0 = np.concatenate([q0, np.zeros(model.n_q)])
     A, B = _fd_jacobians(model, x0, u0, held, lin.free)
     np.testing.assert_allclose(lin.A, A, rtol=0, atol=1e-6 * np.abs(A).max())
-    np.testing.assert_allclose(lin.B, B, rtol=0, atol=1e-8 * np.abs(B).max())
+    # all shafts held: the constraint absorbs the torques, B = 0 (FD gives round-off)
+    np.testing.assert_allclose(lin.B, B, rtol=0, atol=1e-8 * max(np.abs(B).max(), 1.0))
 
 
 def test_undamped_poles_are_whole_arm_frequencies():

@@ -102,7 +102,7 @@ class KernelParams(NamedTuple):
     damping_diag: FloatArray
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath={"reassoc", "contract"})
 def _assemble(q, qd, p, M, h, g, want_h):
     """Fill ``M`` (N, N), ``h`` (N,) and ``g`` (N,) in place (zeroed by the caller).
 
@@ -382,7 +382,7 @@ def model_terms(q, qd, params):
     return M, h, g
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath={"reassoc", "contract"})
 def _cholesky_solve(A, b):
     """Solve ``A x = b`` for symmetric positive definite ``A``; both overwritten."""
     n = A.shape[0]
