@@ -8,8 +8,10 @@ import math
 import numpy as np
 import pytest
 
+from flexarm.description import ArmDescription, FlexibleLink, Joint, TipPayload
+from flexarm.dynamics.assemble import assemble_model
 from flexarm.exceptions import ParameterError
-from flexarm.study.arm_modes import whole_arm_table
+from flexarm.study.arm_modes import damped_modes, whole_arm_table
 from flexarm.validation.arm_fe import arm_fe_model, arm_modes_fe
 
 SIGMAS = (150.0, math.inf)
@@ -87,3 +89,32 @@ def test_csv(table, tmp_path):
 def test_bad_input(table1, kwargs, field):
     with pytest.raises(ParameterError, match=f"`{field}`"):
         whole_arm_table(table1, SIGMAS, **kwargs)
+
+
+@pytest.mark.parametrize("zeta", [0.02, 0.3])
+def test_damped_modes_of_a_held_single_link(zeta):
+    # One held link with a payload: its modal mass block is P I by the
+    # normalisation (16) and K = P w^2, so with modal damping D = 2 zeta P w each mode
+    # is a damped oscillator, w_d = w sqrt(1 - zeta^2) (any vibration textbook).
+    link = FlexibleLink(length=0.5, linear_density=0.3, flexural_rigidity=2.0, modes=3)
+    arm = ArmDescription(
+        links=(link,), joints=(Joint(stiffness=200.0),), payload=TipPayload(mass=0.05)
+    )
+    model = assemble_model(arm, damping=("modal", zeta))
+    res = damped_modes(model, "held")
+    f = model.modes[0].frequencies_hz
+    np.testing.assert_allclose(
+        res.frequencies_hz, f * math.sqrt(1 - zeta**2), rtol=1e-9
+    )
+    np.testing.assert_allclose(res.damping_ratios, zeta, rtol=1e-9)
+    assert res.n_rigid == res.n_overdamped == 0
+
+
+def test_damped_modes_of_a_free_arm_count_the_mechanism(table1):
+    # Two free shafts: theta_1, theta_2 undamped and unrestrained -> a double zero
+    # eigenvalue per joint in the first-order form.
+    res = damped_modes(assemble_model(table1, damping="none"), "free")
+    assert res.n_rigid == 4
+    undamped = whole_arm_table(table1, (150.0,), (2,), fe_elements=0).free_hz[0, 0]
+    np.testing.assert_allclose(res.frequencies_hz[:3], undamped, rtol=1e-9)
+    np.testing.assert_allclose(res.damping_ratios, 0.0, atol=1e-9)

@@ -135,6 +135,11 @@ def test_full_study_under_a_minute(tmp_path):
     held = [res.release("held", s).tip_frequencies_hz[0] for s in PAPER_STIFFNESSES]
     assert np.all(np.diff(held) > 0)
     np.testing.assert_allclose(held, res.whole_arm.held_hz[:, 0, 0], rtol=0.02)
+    # the simulated peak is the first damped linear mode of the same model
+    damped = [
+        res.release("held", s).damped.frequencies_hz[0] for s in PAPER_STIFFNESSES
+    ]
+    np.testing.assert_allclose(held, damped, rtol=5e-3)
 
 
 def test_report_states_the_verdict_and_the_static_check(study):

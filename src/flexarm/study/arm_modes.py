@@ -11,6 +11,7 @@ of assumed modes per link.
 from __future__ import annotations
 
 import csv
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,10 +23,11 @@ from flexarm.analysis.whole_arm import whole_arm_modes
 from flexarm.description import ArmDescription
 from flexarm.description._validate import mode_count
 from flexarm.dynamics.assemble import assemble_model
+from flexarm.dynamics.model import ArmModel
 from flexarm.exceptions import ParameterError
 from flexarm.study.table2 import format_stiffness
 
-__all__ = ["WholeArmTable", "whole_arm_table"]
+__all__ = ["DampedModes", "WholeArmTable", "damped_modes", "whole_arm_table"]
 
 _N_SHOWN = 3
 
@@ -192,4 +194,72 @@ def whole_arm_table(
         fe_elements=fe_elements,
         fe_held_hz=fe["held"],
         fe_free_hz=fe["free"],
+    )
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class DampedModes:
+    """Modes of the linearised damped arm ``M qdd + D qd + K q = 0`` about q = 0.
+
+    Attributes
+    ----------
+    frequencies_hz : ndarray, shape (k,)
+        Damped frequencies ``Im(lambda) / 2 pi`` of the oscillatory modes [Hz],
+        ascending.
+    damping_ratios : ndarray, shape (k,)
+        Their damping ratios ``-Re(lambda) / |lambda|`` [-].
+    n_overdamped : int
+        Real negative eigenvalues (non-oscillating decays).
+    n_rigid : int
+        Zero eigenvalues (rigid-body motion of a mechanism, counted per state).
+    """
+
+    frequencies_hz: FloatArray
+    damping_ratios: FloatArray
+    n_overdamped: int
+    n_rigid: int
+
+
+def damped_modes(model: ArmModel, shafts: str) -> DampedModes:
+    """Eigenvalues of the first-order linearised arm with its damping.
+
+    With ``x = [q, qd]`` over the free coordinates (held shafts removed, MODEL.md §5)
+    the state matrix is ``[[0, I], [-M^-1 K, -M^-1 D]]`` with ``M = M(0)``; the
+    velocity terms ``h`` are quadratic and drop out of the linearisation.
+
+    Parameters
+    ----------
+    model : ArmModel
+        Assembled model (its ``damping_matrix`` is used).
+    shafts : {"held", "free"}
+        Which shafts are held.
+
+    Returns
+    -------
+    DampedModes
+    """
+    if shafts not in ("held", "free"):
+        raise ParameterError(f"`shafts` must be 'held' or 'free'; got {shafts!r}")
+    free = model.free_mask((shafts == "held",) * model.n_links)
+    idx = np.flatnonzero(free)
+    n = idx.size
+    M = model.mass_matrix(np.zeros(model.n_q))[np.ix_(idx, idx)]
+    K = model.stiffness_matrix[np.ix_(idx, idx)]
+    D = model.damping_matrix[np.ix_(idx, idx)]
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -np.linalg.solve(M, K)
+    A[n:, n:] = -np.linalg.solve(M, D)
+    lam = np.linalg.eigvals(A)
+    scale = float(np.max(np.abs(lam))) if lam.size else 1.0
+    tol = 1e-9 * scale
+    osc = lam[lam.imag > tol]
+    real = lam[np.abs(lam.imag) <= tol]
+    order = np.argsort(osc.imag)
+    osc = osc[order]
+    return DampedModes(
+        frequencies_hz=np.asarray(osc.imag / (2.0 * math.pi), dtype=float),
+        damping_ratios=np.asarray(-osc.real / np.abs(osc), dtype=float),
+        n_overdamped=int(np.count_nonzero(real.real < -tol)),
+        n_rigid=int(np.count_nonzero(np.abs(real) <= tol)),
     )

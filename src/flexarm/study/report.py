@@ -310,17 +310,34 @@ def _release(res: StudyResult) -> list[str]:
         for shafts in SHAFT_CASES:
             r = res.release(shafts, s)
             fs = ", ".join(f"{v:.3f}" for v in r.tip_frequencies_hz[:2]) or "—"
-            row.append(fs)
+            lin = ", ".join(
+                f"{f:.3f} ({z:.2f})"
+                for f, z in zip(
+                    r.damped.frequencies_hz[:3],
+                    r.damped.damping_ratios[:3],
+                    strict=True,
+                )
+            )
+            row += [fs, lin or "—"]
         rows.append(row)
     out += _table(
-        ["sigma [N m/rad]", "shafts held: tip frequencies [Hz]", "shafts free [Hz]"],
+        [
+            "sigma [N m/rad]",
+            "held: simulated tip peaks [Hz]",
+            "held: damped linear modes [Hz] (zeta)",
+            "free: simulated tip peaks [Hz]",
+            "free: damped linear modes [Hz] (zeta)",
+        ],
         rows,
     )
     out.append(
-        "Frequencies are the largest peaks of the zero-padded amplitude spectrum "
-        "(flexarm.analysis.spectrum) above two periods per record; a heavily damped "
-        "response has broad peaks, so the undamped whole-arm frequencies below are the "
-        "sharper statement."
+        "Simulated peaks: the largest peaks of the zero-padded amplitude spectrum of "
+        "y_2(l_2, t) (flexarm.analysis.spectrum) above two periods per record. Damped "
+        "linear modes: eigenvalues of the same model linearised about the stretched "
+        "arm with its damping, [[0, I], [-M^-1 K, -M^-1 D]] over the free coordinates "
+        "(a second method for the same numbers; a free arm also has non-oscillating, "
+        "overdamped modes). A heavily damped response has broad spectral peaks; the "
+        "undamped whole-arm frequencies below are the sharper statement of the trend."
         + (
             " With shafts held and sigma = inf, beta_2 = theta_2 + y_2'(0) is "
             "identically zero (held shaft, clamped base)."

@@ -21,6 +21,7 @@ from flexarm.dynamics.model import ArmModel
 from flexarm.exceptions import ParameterError
 from flexarm.simulation.scenarios import static_tip_deflection_state
 from flexarm.simulation.simulate import simulate
+from flexarm.study.arm_modes import DampedModes, damped_modes
 
 __all__ = [
     "SHAFT_CASES",
@@ -80,6 +81,9 @@ class ReleaseRun:
         stretched arm (which lies along X0), rigid motion included.
     tip_frequencies_hz : ndarray, shape (k,)
         Dominant frequencies of the tip deflection [Hz], strongest first.
+    damped : DampedModes
+        Modes of the same model linearised about the stretched arm, with its
+        damping: the frequencies the response should show.
     initial_tip_deflection : float
         ``y_1(l_1, 0)`` of the simulated state [m].
     initial_static_error : float
@@ -103,6 +107,7 @@ class ReleaseRun:
     tip_deflection: FloatArray
     tip_transverse: FloatArray
     tip_frequencies_hz: FloatArray
+    damped: DampedModes
     initial_tip_deflection: float
     initial_static_error: float
     initial_rate: float
@@ -214,6 +219,7 @@ def release_run(
         tip_deflection=tip,
         tip_transverse=np.asarray(sol.tip_position[1], dtype=float),
         tip_frequencies_hz=freqs,
+        damped=damped_modes(model, shafts),
         initial_tip_deflection=float(sol.link_deflections[0, 0]),
         initial_static_error=float(np.max(np.abs(y1[0] - static))),
         initial_rate=float(np.max(np.abs(sol.qd[:, 0]))),
