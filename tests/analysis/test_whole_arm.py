@@ -175,3 +175,13 @@ def test_bad_arguments_are_rejected(table1_sweep):
     mixed = whole_arm_modes(model, (True, False))
     assert mixed.shafts == "mixed"
     np.testing.assert_array_equal(mixed.free[:2], [False, True])
+
+
+def test_per_link_frequencies_bound_the_held_arm_from_above(table1_sweep):
+    # each per-link problem = the arm with a constraint (link 2 rigid, or link 1 rigid
+    # and fixed) and less inertia: Courant–Fischer gives f_link,j >= f_arm,j
+    for s in (150.0, 300.0, 3000.0, math.inf):
+        _, held, model = table1_sweep[s]
+        for lm in model.modes:
+            f_link = lm.frequencies_hz[:2]
+            assert np.all(f_link > held.frequencies_hz[:2])
