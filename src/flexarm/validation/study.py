@@ -591,18 +591,20 @@ class ValidationStudy:
         if self.responses:
             ax = axes[0, 1]
             shown = set()
+            big = max(r.tip_deflection for r in self.responses)
             for r in self.responses:
-                if r.output != RESPONSE_OUTPUTS[0]:
-                    continue
+                if r.output != RESPONSE_OUTPUTS[0] or r.tip_deflection != big:
+                    continue  # small-amplitude runs would sit on the time axis
+                ls = styles.get(r.shafts, "-")
                 if r.shafts not in shown:
-                    ax.plot(
-                        r.t, r.reference, color="k", lw=1.2, label=f"FE, {r.shafts}"
-                    )
+                    ax.plot(r.t, r.reference, "k" + ls, lw=1.2, label=f"FE, {r.shafts}")
                     shown.add(r.shafts)
-                ax.plot(r.t, r.simulated, lw=0.8, label=f"{r.modes} modes, {r.shafts}")
+                ax.plot(
+                    r.t, r.simulated, ls, lw=0.8, label=f"{r.modes} modes, {r.shafts}"
+                )
             ax.set_xlabel("Time [s]")
             ax.set_ylabel("Tip displacement [m]")
-            ax.set_title("Release scenario")
+            ax.set_title(f"Release scenario, y1(l1) = {big:g} m")
             ax.legend(fontsize=7, loc="lower right")
         fig.tight_layout()
         p = Path(path)
