@@ -28,6 +28,18 @@ def _check_destination(out: Path) -> None:
         )
     if out.is_dir() and not os.access(out, os.W_OK | os.X_OK):
         raise ParameterError(f"`out` must be a writable directory; {out} is not")
+    for parent in out.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise ParameterError(
+                    f"`out` must be a writable directory; {out} lies below the file "
+                    f"{parent}"
+                )
+            if not os.access(parent, os.W_OK | os.X_OK) and not out.exists():
+                raise ParameterError(
+                    f"`out` must be a writable directory; {parent} is not writable"
+                )
+            break
 
 
 @contextlib.contextmanager
