@@ -433,13 +433,15 @@ def _verdict(res: StudyResult) -> list[str]:
             "converged: the sigma dependence of the free arm is an artefact of "
             "truncating the assumed modes (modes with a restrained base need many "
             "terms to represent a hinged link), not physics. The simulated free curves "
-            f"of Figs 7-8 ({res.arm.links[0].modes} modes per link) show that "
+            f"of Figs 7-8 ({res.arm.links[0].modes} modes per link) carry that "
             "artefact: their dominant tip frequencies "
-            f"({', '.join(_f(v, '.2f') for v in sim_free)} Hz) and the value at "
-            "which beta_2 settles (the mechanism stops in a new configuration; "
+            f"({', '.join(_f(v, '.2f') for v in sim_free)} Hz) vary with sigma where "
+            "the converged free arm has one set of frequencies. (Where beta_2 settles, "
             f"{', '.join(f'{1e3 * v:.2f}' for v in _settled(res, 'free'))} mrad at the "
-            "end of the record) vary with sigma. The free reading therefore cannot "
-            "support the paper's conclusion: converged, the released free arm does "
+            "end of the record, also reflects the initial shape, which does depend on "
+            "sigma: the static deflection under a tip force includes the spring's "
+            "base rotation.) The free reading therefore cannot support the paper's "
+            "conclusion: with free massless shafts the arm's vibration frequencies do "
             "not depend on sigma."
         )
     else:
@@ -457,7 +459,7 @@ def _static(res: StudyResult) -> list[str]:
         '### "Initially, the static solutions coincide with the dynamic solutions"',
         "",
         "Checked for every run: the simulated initial state against the static "
-        "deflection computed independently (delta_1 = K_1^-1 phi_1(l_1) F), the "
+        "deflection recomputed here (delta_1 = K_1^-1 phi_1(l_1) F), the "
         "initial rates, beta_2(0), and how far link 1 has moved from its static shape "
         "after release (max over x and over the window of abs(y_1(x, t) - "
         "y_1,static(x)), relative to the 0.01 m tip deflection).",

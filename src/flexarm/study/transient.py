@@ -88,7 +88,7 @@ class ReleaseRun:
         ``y_1(l_1, 0)`` of the simulated state [m].
     initial_static_error : float
         ``max_x |y_1(x, 0) - y_1,static(x)|`` [m]: the simulated initial shape
-        against the static solution computed here independently.
+        against the static solution recomputed here (:func:`static_deflection`).
     initial_rate : float
         ``max |qd(0)|`` [rad/s, m/s].
     initial_relative_angle : float
