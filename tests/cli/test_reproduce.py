@@ -95,3 +95,11 @@ def test_bad_duration_exits_2(tmp_path, capsys):
     assert rc == 2
     assert "`duration`" in stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_damping_exits_2(tmp_path, capsys):
+    rc = main(["reproduce", "--out", str(tmp_path / "r"), "--damping", "bogus", "-q"])
+    _, stderr = capsys.readouterr()
+    assert rc == 2
+    assert "`damping`" in stderr
+    assert list(tmp_path.iterdir()) == []
