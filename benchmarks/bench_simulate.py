@@ -1,0 +1,223 @@
+"""Benchmarks of the time simulation (run them all with ``python benchmarks/run.py``).
+
+(a) the paper's 2-link 2-mode arm, 10 s of the paper's scenario (MODEL.md §5) at
+    rtol 1e-8: the compiled DOP853 (numba) against SciPy's ``solve_ivp(DOP853)`` with
+    a plain Python/NumPy right-hand side of the same model (the kernels' ``py_func``)
+    and, in between, SciPy driving the jitted kernel;
+(b) 5 links x 5 modes, 10 s;
+(c) cost per simulated second for n = 1..6 links and m = 1..6 modes;
+(d) the whole ``flexarm simulate`` command for 10 s of the paper's scenario in a
+    fresh process, with a warm numba cache and with an empty one.
+
+Not a test: wall times depend on the machine and its load; each figure is the best
+of a few repeats after a warm-up (compilation, cache loading).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import types
+from collections.abc import Callable
+
+import numpy as np
+
+from flexarm.description import ArmDescription, FlexibleLink, Joint, TipPayload
+from flexarm.dynamics import _kernels, assemble_model
+from flexarm.models import preset_path, tekweme_two_link
+from flexarm.simulation import paper_initial_state, simulate
+
+RTOL, ATOL, RATE = 1e-8, 1e-10, 500.0
+
+
+def best_of(
+    fn: Callable[[], object], repeats: int = 3, warm_up: bool = True
+) -> tuple[float, object]:
+    """Best wall time [s] of ``repeats`` calls (after a warm-up call), and a result."""
+    out = fn() if warm_up else None
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def python_forward_dynamics() -> Callable[..., np.ndarray]:
+    """``forward_dynamics`` with every kernel it calls replaced by its ``py_func``."""
+    glb = dict(_kernels.forward_dynamics.py_func.__globals__)
+    glb["_assemble"] = _kernels._assemble.py_func
+    glb["_cholesky_solve"] = _kernels._cholesky_solve.py_func
+    f = _kernels.forward_dynamics.py_func
+    return types.FunctionType(f.__code__, glb, f.__name__)
+
+
+def scipy_baseline(model, q0, qd0, shafts: str, duration: float, kernel) -> dict:
+    """SciPy ``solve_ivp(DOP853)`` with ``kernel(q, qd, u, free, params)`` as model."""
+    from scipy.integrate import solve_ivp
+
+    N = model.n_q
+    held = (shafts == "held",) * model.n_links
+    free = model.free_mask(held)
+    p = model.kernel_params
+    u = np.zeros(model.n_links)
+    counter = [0]
+
+    def rhs(t, y):
+        counter[0] += 1
+        q, qd = y[:N].copy(), y[N:].copy()
+        return np.concatenate([qd, kernel(q, qd, u, free, p)])
+
+    te = np.arange(int(duration * RATE) + 1) / RATE
+    t0 = time.perf_counter()
+    sol = solve_ivp(
+        rhs, (0.0, duration), np.r_[q0, qd0], method="DOP853", t_eval=te,
+        rtol=RTOL, atol=ATOL,
+    )  # fmt: skip
+    wall = time.perf_counter() - t0
+    return {"wall": wall, "nfev": sol.nfev, "y_end": sol.y[:, -1], "ok": sol.success}
+
+
+def paper_model(sigma: float | str = 300.0, modes: int = 2, damping: str = "paper"):
+    """The Table 1 arm (MODEL.md §5)."""
+    return assemble_model(
+        tekweme_two_link(stiffness=sigma, modes=modes), damping=damping
+    )
+
+
+def chain_arm(n_links: int, modes: int) -> ArmDescription:
+    """An n-link chain of Table 1-like links (aluminium strip 35 x 3 mm, 0.4 m each)."""
+    link = FlexibleLink(length=0.4, linear_density=0.2799, flexural_rigidity=5.434)
+    joint = Joint(stiffness=300.0, hub_mass=0.3, hub_inertia=4e-4)
+    return ArmDescription(
+        links=(link,) * n_links,
+        joints=(Joint(stiffness=300.0, hub_inertia=1.5e-4),) + (joint,) * (n_links - 1),
+        payload=TipPayload(mass=0.1),
+        name=f"{n_links}-link chain",
+    ).with_modes(modes)
+
+
+def bench_a(baseline_python: bool = True) -> list[str]:
+    """(a) the paper's arm, 10 s of the paper's scenario, rtol 1e-8."""
+    lines = [
+        "(a) Table 1 arm, 2 links x 2 modes, sigma = 300, paper damping, 10 s of the "
+        f"paper's scenario, rtol {RTOL:g}, atol {ATOL:g}, {RATE:g} Hz output"
+    ]
+    model = paper_model()
+    q0, qd0 = paper_initial_state(model)
+    py_fd = python_forward_dynamics()
+    for shafts in ("held", "free"):
+        wall, sol = best_of(
+            lambda s=shafts: simulate(model, 10.0, q0=q0, qd0=qd0, shafts=s,
+                                      rtol=RTOL, atol=ATOL, sample_rate=RATE),
+            repeats=5,
+        )  # fmt: skip
+        jit = scipy_baseline(model, q0, qd0, shafts, 10.0, _kernels.forward_dynamics)
+        lines.append(
+            f"  shafts {shafts:4s}: compiled DOP853 {wall * 1e3:8.1f} ms "
+            f"({sol.n_steps} steps, {sol.nfev} evaluations, "
+            f"{wall / sol.nfev * 1e6:.2f} us each)"
+        )
+        lines.append(
+            f"               SciPy DOP853 + jitted kernel {jit['wall'] * 1e3:8.1f} ms "
+            f"({jit['nfev']} evaluations)  ratio {jit['wall'] / wall:6.1f}x"
+        )
+        if baseline_python:
+            py = scipy_baseline(model, q0, qd0, shafts, 10.0, py_fd)
+            dev = np.max(np.abs(py["y_end"] - np.r_[sol.q[:, -1], sol.qd[:, -1]]))
+            lines.append(
+                f"               SciPy DOP853 + NumPy/Python RHS (py_func) "
+                f"{py['wall']:8.2f} s ({py['nfev']} evaluations)  ratio "
+                f"{py['wall'] / wall:6.0f}x  (end states agree to {dev:.1e})"
+            )
+    return lines
+
+
+def bench_b() -> list[str]:
+    """(b) 5 links x 5 modes, 10 s."""
+    model = assemble_model(chain_arm(5, 5), damping="paper")
+    q0, qd0 = paper_initial_state(model)
+    simulate(model, 0.01, q0=q0, qd0=qd0)  # warm-up: load the compiled integrator
+    lines = [f"(b) 5 links x 5 modes (n_q = {model.n_q}), paper damping, 10 s, "
+             f"link 1 released from 0.01 m, rtol {RTOL:g}"]  # fmt: skip
+    for shafts in ("held", "free"):
+        wall, sol = best_of(
+            lambda s=shafts: simulate(model, 10.0, q0=q0, qd0=qd0, shafts=s,
+                                      rtol=RTOL, atol=ATOL, sample_rate=RATE),
+            repeats=1,
+            warm_up=False,
+        )  # fmt: skip
+        lines.append(
+            f"  shafts {shafts:4s}: {wall:6.3f} s ({sol.n_steps} steps, {sol.nfev} "
+            f"evaluations, {wall / sol.nfev * 1e6:.1f} us each)"
+        )
+    return lines
+
+
+def bench_c(duration: float = 0.2, max_n: int = 6, max_m: int = 6) -> list[str]:
+    """(c) cost of one simulated second, n links x m modes (held shafts)."""
+    lines = [
+        f"(c) wall time per simulated second [s] (and us per evaluation), "
+        f"{duration:g} s of link 1 released from 0.01 m, shafts held, paper damping, "
+        f"rtol {RTOL:g}",
+        "  n \\ m " + "".join(f"{m:>17d}" for m in range(1, max_m + 1)),
+    ]
+    for n in range(1, max_n + 1):
+        row = f"  {n:5d} "
+        for m in range(1, max_m + 1):
+            model = assemble_model(chain_arm(n, m), damping="paper")
+            q0, qd0 = paper_initial_state(model)
+            wall, sol = best_of(
+                lambda mo=model, a=q0, b=qd0: simulate(
+                    mo, duration, q0=a, qd0=b, shafts="held", rtol=RTOL, atol=ATOL,
+                    sample_rate=100.0),
+                repeats=1,
+                warm_up=False,
+            )  # fmt: skip
+            row += f"  {wall / duration:7.3f} ({wall / sol.nfev * 1e6:5.1f})"
+        lines.append(row)
+    return lines
+
+
+def _cli(env: dict[str, str]) -> float:
+    exe = shutil.which("flexarm")
+    prefix = (
+        [exe]
+        if exe
+        else [
+            sys.executable,
+            "-c",
+            "import sys; from flexarm.cli import main; sys.exit(main())",
+        ]
+    )
+    cmd = [
+        *prefix, "simulate",
+        preset_path("tekweme_two_link"), "--duration", "10", "--scenario", "paper",
+        "--stiffness", "300",
+    ]  # fmt: skip
+    t0 = time.perf_counter()
+    subprocess.run(cmd, env=env, check=True, capture_output=True)
+    return time.perf_counter() - t0
+
+
+def bench_d() -> list[str]:
+    """(d) ``flexarm simulate`` end to end in a new process, warm and empty cache."""
+    lines = [
+        "(d) `flexarm simulate tekweme_two_link.toml --duration 10 --scenario paper "
+        "--stiffness 300` in a new process (import, modal analysis, assembly, "
+        "integration, summary)"
+    ]
+    env = dict(os.environ)
+    _cli(env)  # fill the normal cache
+    warm = min(_cli(env) for _ in range(3))
+    lines.append(f"  warm numba cache : {warm:6.2f} s")
+    with tempfile.TemporaryDirectory() as tmp:
+        env_cold = dict(env, NUMBA_CACHE_DIR=tmp)
+        cold = _cli(env_cold)
+    lines.append(f"  empty numba cache: {cold:6.2f} s (compiles every kernel)")
+    return lines

@@ -1,0 +1,53 @@
+"""Run the simulation benchmarks and print figures and ratios.
+
+Usage::
+
+    python benchmarks/run.py            # (a) (b) (c) (d), a few minutes
+    python benchmarks/run.py a b        # a subset
+    python benchmarks/run.py --no-python-baseline   # skip the slow pure-Python RHS
+
+See ``benchmarks/bench_simulate.py`` for what each item measures; the figures of the
+last run are in ``docs/simulation.md``.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+import bench_simulate as bs
+
+
+def main(argv: list[str]) -> int:
+    """Run the items named in ``argv`` (default all); return 0."""
+    python_baseline = "--no-python-baseline" not in argv
+    items = [a for a in argv if not a.startswith("--")] or ["a", "b", "c", "d"]
+    import numba
+    import numpy
+    import scipy
+
+    print(
+        f"flexarm simulation benchmarks: {platform.processor() or platform.machine()}, "
+        f"{os.cpu_count()} CPUs, Python {platform.python_version()}, numpy "
+        f"{numpy.__version__}, scipy {scipy.__version__}, numba {numba.__version__}"
+    )
+    runs = {
+        "a": lambda: bs.bench_a(python_baseline),
+        "b": bs.bench_b,
+        "c": bs.bench_c,
+        "d": bs.bench_d,
+    }
+    for item in items:
+        t0 = time.perf_counter()
+        for line in runs[item]():
+            print(line, flush=True)
+        print(f"  [{item} took {time.perf_counter() - t0:.1f} s]", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
