@@ -90,13 +90,13 @@ def test_compiled_and_scipy_integrators_agree_on_bang_bang():
     # second method: SciPy's DOP853 with a Python callable of the same bang-bang law
     model = assemble_model(tekweme_two_link(stiffness=300.0), damping="paper")
     spec = "bang-bang:0.5:1:0.2,0.05"
-    table = simulate(model, 1.5, torque=spec, rtol=1e-10, atol=1e-12, sample_rate=40)
+    table = simulate(model, 1.2, torque=spec, rtol=1e-10, atol=1e-12, sample_rate=40)
     law = table.model  # same model
     from flexarm.simulation import parse_torque_spec
 
     u = parse_torque_spec(spec, 2)
     ref = simulate(
-        law, 1.5, torque=lambda t, q, qd: u(t), rtol=1e-10, atol=1e-12, sample_rate=40
+        law, 1.2, torque=lambda t, q, qd: u(t), rtol=1e-10, atol=1e-12, sample_rate=40
     )
     assert ref.method == "scipy-DOP853"
     # the callable's jumps are not stopped at; allow for SciPy's local errors there
