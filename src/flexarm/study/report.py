@@ -223,12 +223,17 @@ def _fits(res: StudyResult) -> list[str]:
     )
     worst = max(float(np.max(np.abs(f.relative_deviation))) for f in res.fits)
     rows_sig = ", ".join(format_stiffness(float(s)) for s in res.fits[0].stiffnesses)
+    ok = all(f.success for f in res.fits)
     out.append(
         f"With tip loads fitted to the clamped row alone, (13) reproduces the paper's "
-        f"sigma = {rows_sig} "
-        f"rows to within {100 * worst:.1f} %: the paper's sigma dependence is that of "
-        "(13), and its offset from Table 1 lies in tip-load parameters (payload and "
-        "distal masses and inertias) that the paper does not print."
+        f"sigma = {rows_sig} rows to within {100 * worst:.1f} %"
+        + (
+            ": the paper's sigma dependence is that of (13), and its offset from "
+            "Table 1 lies in tip-load parameters (payload and distal masses and "
+            "inertias) that the paper does not print."
+            if ok and worst < 0.02
+            else "; this does not single out the tip loads as the cause."
+        )
     )
     out.append("")
     return out
