@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from flexarm.description import ArmDescription, FlexibleLink, Joint
 from flexarm.exceptions import ParameterError
+from flexarm.study.explain import fit_paper_tip_loads
 from flexarm.study.paper import PAPER_STIFFNESSES, PAPER_TABLE2_HZ
 from flexarm.study.table2 import frequency_table
 
@@ -96,3 +97,37 @@ def test_markdown_and_csv_rows(table, tmp_path):
 def test_bad_input(table1, stiffnesses, kwargs, field):
     with pytest.raises(ParameterError, match=f"`{field}`"):
         frequency_table(table1, stiffnesses, **kwargs)
+
+
+def test_tip_load_fit_reproduces_the_paper_clamped_row(
+    table, table1, closed_form_roots
+):
+    # The fitted (M_L, J_L) put into the closed form (13) (brentq, conftest) must
+    # give the paper's clamped frequencies, and its elastic rows the predictions.
+    fits = fit_paper_tip_loads(table1, table)
+    assert [f.link for f in fits] == [1, 2]
+    for fit in fits:
+        link = table1.links[fit.link - 1]
+        args = (
+            link.linear_density,
+            link.flexural_rigidity,
+            fit.fitted.mass,
+            fit.fitted.inertia,
+            fit.fitted.coupling,
+            link.length,
+        )
+        assert fit.success
+        np.testing.assert_allclose(
+            closed_form_roots(math.inf, *args),
+            PAPER_TABLE2_HZ[3, 2 * fit.link - 2 : 2 * fit.link],
+            rtol=1e-6,
+        )
+        for a, sigma in enumerate(fit.stiffnesses):
+            np.testing.assert_allclose(
+                closed_form_roots(sigma, *args), fit.predicted_hz[a], rtol=1e-8
+            )
+    # MD is kept as printed: m2 d2 + m_p l2 for link 1, 0 for link 2 (MODEL.md §2)
+    np.testing.assert_allclose(
+        fits[0].fitted.coupling, 0.161 * 0.575 / 2 + 0.113 * 0.575
+    )
+    assert fits[1].fitted.coupling == 0.0
