@@ -116,8 +116,11 @@ def _assemble(q, qd, p, M, h, g, want_h):
     n = p.lengths.shape[0]
     N = q.shape[0]
     mmax = p.tip_value.shape[1]
+    R = mmax + 2
     # one workspace allocation, sliced into views
-    work = np.zeros((12, N))
+    buf = np.zeros(12 * N + R * R)
+    work = buf[: 12 * N].reshape((12, N))
+    G = buf[12 * N :].reshape((R, R))
     Ar = work[0]  # dr_i/dq (real, imaginary parts)
     Ai = work[1]
     dWr = work[2]  # (dW_i/dq) / W_i
@@ -130,15 +133,12 @@ def _assemble(q, qd, p, M, h, g, want_h):
     Qr = work[9]
     Qi = work[10]
     Hc = work[11]  # dPhi_i/dq on the dense columns
-    act = np.zeros(N, np.int64)
     ar = 0.0  # bias acceleration of r_i (qdd = 0)
     ai = 0.0
     theta_sum = 0.0
     prod_e = 1.0 + 0j
     om = 0j  # Wdot_i / W_i
     extra = 0j  # sum_k edot_k^2 / (1 + i e_k)^2
-    R = mmax + 2
-    G = np.zeros((R, R))
     cwork = np.zeros(R + mmax, np.complex128)
     z = cwork[:R]
     gam = cwork[R:]
@@ -148,25 +148,20 @@ def _assemble(q, qd, p, M, h, g, want_h):
         off = p.offsets[i]
         r = m + 2
         # active columns, sorted: theta_1..theta_i, delta_1..delta_(i-1) ("dense",
-        # where A and B live), then delta_i
-        n_act = 0
-        for c in range(i + 1):
-            act[n_act] = c
-            n_act += 1
-        for c in range(n, off + m):
-            act[n_act] = c
-            n_act += 1
+        # where A and B live), then delta_i; active index a -> column act(a)
+        n_act = i + 1 + off + m - n
         n_dense = n_act - m
+        shift = n - i - 1
         theta_sum += q[i]
         dWi[i] += 1.0
         om += 1j * qd[i]
         gphi[i] += 1.0
-        W = np.exp(1j * theta_sum) * prod_e
+        W = complex(np.cos(theta_sum), np.sin(theta_sum)) * prod_e
         Wd = W * om
         b = W * (om * om + extra)
         wr, wi = W.real, W.imag
         for a in range(n_dense):
-            c = act[a]
+            c = a if a <= i else a + shift
             Br[c] = wr * dWr[c] - wi * dWi[c]
             Bi[c] = wr * dWi[c] + wi * dWr[c]
         # link Gram matrix: int rho u u^T dx + point masses (hub i at r_i, payload)
@@ -210,7 +205,7 @@ def _assemble(q, qd, p, M, h, g, want_h):
         jh = p.hub_inertia[i]
         jr = p.rotor_inertia[i]
         for a in range(n_dense):
-            cb = act[a]
+            cb = a if a <= i else a + shift
             Pr[a] = m0 * Ar[cb] + c1.real * Br[cb] - c1.imag * Bi[cb]
             Pi[a] = m0 * Ai[cb] + c1.real * Bi[cb] + c1.imag * Br[cb]
             Qr[a] = c1.real * Ar[cb] + c1.imag * Ai[cb] + c2 * Br[cb]
@@ -219,9 +214,8 @@ def _assemble(q, qd, p, M, h, g, want_h):
             # the dense columns d(alpha_i0)/dq = dPhi_i/dq
             Hc[a] = gphi[cb]
         # the two contiguous runs of dense columns: [0, i] and [n, off)
-        shift = n - i - 1
         for a in range(n_dense):
-            ca = act[a]
+            ca = a if a <= i else a + shift
             xr, xi, zr, zi = Ar[ca], Ai[ca], Br[ca], Bi[ca]
             gr = (jh + jr) * Hc[a]
             for bb in range(a, i + 1):
@@ -236,7 +230,7 @@ def _assemble(q, qd, p, M, h, g, want_h):
             for j in range(m):
                 bj = jh * p.base_slope[i, j]
                 for a in range(n_dense):
-                    M[act[a], off + j] += bj * Hc[a]
+                    M[(a if a <= i else a + shift), off + j] += bj * Hc[a]
                 for k in range(j, m):
                     M[off + j, off + k] += bj * p.base_slope[i, k]
         # cross terms with delta_i:
@@ -247,7 +241,7 @@ def _assemble(q, qd, p, M, h, g, want_h):
             f0 = iW * G[0, 2 + j]
             f1 = iW * gam[j]
             for a in range(n_dense):
-                ca = act[a]
+                ca = a if a <= i else a + shift
                 val = (
                     Ar[ca] * f0.real
                     + Ai[ca] * f0.imag
@@ -276,12 +270,12 @@ def _assemble(q, qd, p, M, h, g, want_h):
                 val = iW.real * gzj.real + iW.imag * gzj.imag
                 h[off + j] += val
             for a in range(n_dense):
-                ca = act[a]
+                ca = a if a <= i else a + shift
                 h[ca] += Ar[ca] * gz0.real + Ai[ca] * gz0.imag
                 h[ca] += Br[ca] * gzb.real + Bi[ca] * gzb.imag
         if grav != 0.0:
             for a in range(n_dense):
-                ca = act[a]
+                ca = a if a <= i else a + shift
                 g[ca] += grav * (m0 * Ai[ca] + c1.real * Bi[ca] + c1.imag * Br[ca])
             for j in range(m):
                 g[off + j] += grav * G[0, 2 + j] * wr
@@ -290,7 +284,7 @@ def _assemble(q, qd, p, M, h, g, want_h):
         for j in range(m):
             yl += p.tip_value[i, j] * q[off + j]
         for a in range(n_dense):
-            ca = act[a]
+            ca = a if a <= i else a + shift
             Ar[ca] += L * Br[ca] - yl * Bi[ca]
             Ai[ca] += L * Bi[ca] + yl * Br[ca]
         for j in range(m):
@@ -308,13 +302,14 @@ def _assemble(q, qd, p, M, h, g, want_h):
             e += p.tip_slope[i, j] * q[off + j]
             ed += p.tip_slope[i, j] * qd[off + j]
         E = 1.0 + 1j * e
+        inv_e = (1.0 - 1j * e) / (1.0 + e * e)  # 1 / E without a complex division
+        ie = 1j * inv_e
         for j in range(m):
-            v = 1j * p.tip_slope[i, j] / E
-            dWr[off + j] += v.real
-            dWi[off + j] += v.imag
+            dWr[off + j] += p.tip_slope[i, j] * ie.real
+            dWi[off + j] += p.tip_slope[i, j] * ie.imag
             gphi[off + j] += p.tip_slope[i, j]
-        om += 1j * ed / E
-        extra += ed * ed / (E * E)
+        om += ed * ie
+        extra += ed * ed * inv_e * inv_e
         prod_e *= E
     # payload inertia on alpha_p = Phi_n + y_n'(l_n) (gphi now includes e_n)
     jp = p.payload_inertia
