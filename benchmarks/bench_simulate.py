@@ -167,6 +167,8 @@ def bench_c(duration: float = 0.2, max_n: int = 6, max_m: int = 6) -> list[str]:
         f"rtol {RTOL:g}",
         "  n \\ m " + "".join(f"{m:>17d}" for m in range(1, max_m + 1)),
     ]
+    warm = assemble_model(chain_arm(1, 1), damping="paper")
+    simulate(warm, 0.01, q0=paper_initial_state(warm)[0])  # load the integrator
     for n in range(1, max_n + 1):
         row = f"  {n:5d} "
         for m in range(1, max_m + 1):

@@ -31,17 +31,21 @@ def _oscillator(w):
 
 
 @numba.njit(cache=True)
-def _kepler(t, y, seg, data, out):
-    r3 = (y[0] * y[0] + y[1] * y[1]) ** 1.5
-    out[0] = y[2]
-    out[1] = y[3]
-    out[2] = -y[0] / r3
-    out[3] = -y[1] / r3
+def _nonlinear(t, y, seg, data, out):
+    # data[0] selects the problem (one compiled integrator for both saves compile time)
+    if data[0] == 0.0:
+        # Kepler problem, mu = 1: r'' = -r / |r|^3
+        r3 = (y[0] * y[0] + y[1] * y[1]) ** 1.5
+        out[0] = y[2]
+        out[1] = y[3]
+        out[2] = -y[0] / r3
+        out[3] = -y[1] / r3
+    else:
+        out[0] = y[0] * y[0]
 
 
-@numba.njit(cache=True)
-def _blow_up(t, y, seg, data, out):
-    out[0] = y[0] * y[0]
+KEPLER = np.array([0.0])
+BLOW_UP = np.array([1.0])
 
 
 def test_coefficients_are_hairers_tableau():
@@ -93,7 +97,9 @@ def test_kepler_orbit_conserves_energy_and_angular_momentum():
     e = 0.6
     y0 = [1.0 - e, 0.0, 0.0, math.sqrt((1.0 + e) / (1.0 - e))]
     te = np.linspace(0.0, 2.0 * math.pi * 5, 2001)
-    res = make_integrator(_kepler, cache=True).run(te, y0, rtol=1e-12, atol=1e-14)
+    res = make_integrator(_nonlinear, cache=True).run(
+        te, y0, data=KEPLER, rtol=1e-12, atol=1e-14
+    )
     x, y, vx, vy = res.y.T
     energy = 0.5 * (vx**2 + vy**2) - 1.0 / np.hypot(x, y)
     np.testing.assert_allclose(energy, -0.5, rtol=1e-9)
@@ -134,11 +140,13 @@ def test_steps_land_on_stops_so_jumps_are_exact():
 
 def test_chunks_give_identical_results_and_report_progress():
     te = np.linspace(0.0, 5.0, 301)
-    integ = make_integrator(_kepler, cache=True)
+    integ = make_integrator(_nonlinear, cache=True)
     y0 = [0.5, 0.0, 0.0, math.sqrt(3.0)]
-    one = integ.run(te, y0, rtol=1e-10, atol=1e-12)
+    one = integ.run(te, y0, data=KEPLER, rtol=1e-10, atol=1e-12)
     seen: list[float] = []
-    many = integ.run(te, y0, rtol=1e-10, atol=1e-12, n_chunks=7, callback=seen.append)
+    many = integ.run(
+        te, y0, data=KEPLER, rtol=1e-10, atol=1e-12, n_chunks=7, callback=seen.append
+    )
     np.testing.assert_array_equal(one.y, many.y)
     assert len(seen) == 7
     assert seen == sorted(seen)
@@ -148,7 +156,9 @@ def test_chunks_give_identical_results_and_report_progress():
 def test_finite_time_blow_up_stops_and_keeps_partial_samples():
     # y' = y^2, y(0) = 1: y = 1 / (1 - t) blows up at t = 1
     te = np.linspace(0.0, 2.0, 201)
-    res = make_integrator(_blow_up, cache=True).run(te, [1.0], rtol=1e-8, atol=1e-10)
+    res = make_integrator(_nonlinear, cache=True).run(
+        te, [1.0], data=BLOW_UP, rtol=1e-8, atol=1e-10
+    )
     assert not res.success
     assert res.status < 0
     assert 0.98 < res.t_reached < 1.0 + 1e-6
