@@ -231,11 +231,12 @@ def _pinned_free_root(k):
 @pytest.mark.parametrize("mu", [1e4, 1e5])
 def test_nearly_coincident_roots_are_both_found(mu):
     # Hinged link, tip body = point mass mu on a rigid arm reaching back by
-    # d = phi(l)/phi'(l) = tanh(Omega_4)/Omega_4 of pinned-free mode 4 (tan = tanh),
-    # i.e. onto that mode's tangent node: the mass stays at rest in that mode, so
-    # Omega_4 remains an exact root, and a second root sits within ~1/mu of it.
+    # d = 1/Omega_4, within 1 - tanh(Omega_4) ~ 5e-12 of the tangent node
+    # phi(l)/phi'(l) = tanh(Omega_4)/Omega_4 of pinned-free mode 4: the mass hardly
+    # moves in that mode, so Omega_4 stays a root to ~1e-12 and a second root sits
+    # within ~1/mu of it.
     w4 = _pinned_free_root(4)
-    d = -math.tanh(w4) / w4
+    d = -1.0 / w4
     j, c = mu * d * d, mu * d
     got = solve_frequency_equation(6, 0.0, mu, j, c)
     # second method: both roots of the paper's Delta_2 at 40 digits (mpmath)
@@ -292,21 +293,43 @@ def test_bad_trial_frequency_raises():
         count_roots_below(0.0, 1.0)
 
 
+def _delta2_mp(b, mu, j, c):
+    """The paper's Delta_2 (s = 0), nondimensional, / cosh, at 40 digits."""
+    mp.mp.dps = 40
+    b, m_, j_, c_ = mp.mpf(b), mp.mpf(mu), mp.mpf(j), mp.mpf(c)
+    co, si, ch, sh = mp.cos(b), mp.sin(b), mp.cosh(b), mp.sinh(b)
+    return (
+        co * sh
+        - si * ch
+        - 2 * m_ * b * si * sh
+        - 2 * j_ * b**3 * co * ch
+        - (m_ * j_ - c_**2) * b**4 * (co * sh - si * ch)
+        - 2 * c_ * b**2 * (co * sh + si * ch)
+    ) / ch
+
+
 @settings(max_examples=20, deadline=None)
-@given(k=st.integers(1, 5), log_mu=st.floats(2.0, 4.5))
+@given(k=st.integers(1, 6), log_mu=st.floats(1.0, 5.0))
 def test_close_root_pairs_on_random_nodes(k, log_mu):
-    # as above for pinned-free mode k: Omega_k stays a root exactly and a second one
-    # joins it within ~1/mu; both must be there, each counted once
+    # point mass mu exactly on the tangent node d = tanh(Omega_k)/Omega_k of
+    # pinned-free mode k: Omega_k stays an exact root (the mass is at rest in that
+    # mode) and a second root joins it within ~1/mu; both must be found, counted once
     wk = _pinned_free_root(k)
     mu = 10.0**log_mu
     d = -math.tanh(wk) / wk
-    got = solve_frequency_equation(k + 3, 0.0, mu, mu * d * d, mu * d)
+    tip = (mu, mu * d * d, mu * d)
+    got = solve_frequency_equation(k + 3, 0.0, *tip)
     assert np.all(np.diff(got) > 0.0)
-    nearest = np.argmin(np.abs(got - wk))
+    nearest = int(np.argmin(np.abs(got - wk)))
     np.testing.assert_allclose(got[nearest], wk, rtol=1e-9)
     gaps = np.abs(got - wk)
     gaps[nearest] = np.inf
-    assert gaps.min() < 5.0 / mu * wk
+    partner = int(np.argmin(gaps))
+    assert gaps[partner] < 5.0 / mu * wk
+    # the partner is a true root: Delta_2 changes sign across it (mpmath)
+    r = got[partner]
+    lo, hi = _delta2_mp(r * (1 - 1e-9), *tip), _delta2_mp(r * (1 + 1e-9), *tip)
+    assert lo * hi < 0
     mids = np.concatenate([[0.5 * got[0]], 0.5 * (got[1:] + got[:-1])])
-    counts = [count_roots_below(m, 0.0, mu, mu * d * d, mu * d) for m in mids]
+    counts = [count_roots_below(m, 0.0, *tip) for m in mids]
     assert counts == list(range(k + 3))

@@ -163,14 +163,16 @@ def _basis_gram(omega: float) -> np.ndarray:  # pragma: no cover - compiled
 
 @numba.njit(cache=True)
 def _normalised(
-    roots: np.ndarray, s: float, mu: float, j: float, c: float
-) -> np.ndarray:  # pragma: no cover - compiled
-    """Bounded-basis coefficients of the modes at ``roots``, dimensionless (16) = 1."""
-    out = np.empty((roots.shape[0], 4))
+    roots: np.ndarray, s: float, mu: float, j: float, c: float, out: np.ndarray
+) -> None:  # pragma: no cover - compiled
+    """Bounded-basis coefficients of the modes at ``roots`` into ``out`` (m, 4),
+    normalised to dimensionless (16) = 1."""
+    rows = np.empty((4, 4))
     for k in range(roots.shape[0]):
         w = roots[k]
         small = w < 1.0
-        v = _null_vector(_bc_rows(w, s, mu, j, c, small))
+        _bc_rows(w, s, mu, j, c, small, rows)
+        v = _null_vector(rows)
         if small:
             # Krylov-Duncan coefficients (well conditioned there) -> bounded basis:
             # S = cos/2 + e^-u/4 + e^W e^(u-W)/4, T/W, U/W^2, V/W^3 likewise
@@ -201,7 +203,6 @@ def _normalised(
         scale = sign / math.sqrt(gram)
         for r in range(4):
             out[k, r] = v[r] * scale
-    return out
 
 
 def normalised_coefficients(
@@ -229,7 +230,9 @@ def normalised_coefficients(
     roots = np.ascontiguousarray(np.atleast_1d(np.asarray(beta_l, dtype=float)))
     if roots.ndim != 1 or not np.all(np.isfinite(roots) & (roots > 0.0)):
         raise ParameterError("`beta_l` must be a 1-D array of positive finite roots")
-    return _normalised(roots, s, mu, j, c)
+    out = np.empty((roots.shape[0], 4))
+    _normalised(roots, s, mu, j, c, out)
+    return out
 
 
 def link_modes(

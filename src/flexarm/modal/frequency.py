@@ -152,14 +152,21 @@ def _krylov_f(omega: float) -> np.ndarray:  # pragma: no cover - compiled
 
 @numba.njit(cache=True)
 def _bc_rows(
-    omega: float, s: float, mu: float, j: float, c: float, small: bool
-) -> np.ndarray:  # pragma: no cover - compiled
+    omega: float,
+    s: float,
+    mu: float,
+    j: float,
+    c: float,
+    small: bool,
+    rows: np.ndarray,
+) -> None:  # pragma: no cover - compiled
     """The four boundary conditions as rows acting on the basis coefficients.
 
     ``small``: Krylov–Duncan basis, rows in xi-derivatives ``phi^(k)``; else the
     bounded basis, rows in u-derivatives ``psi_k = phi^(k) / Omega^k``. Row k holds
     the k-th derivative values at an end; the spring row weights ``phi''(0)`` and
-    ``phi'(0)`` so that both limits of ``s`` are exact.
+    ``phi'(0)`` so that both limits of ``s`` are exact. Written into ``rows``
+    (4, 4): compiled functions here return no arrays to Python.
     """
     at0 = np.zeros((4, 4))
     at1 = np.empty((4, 4))
@@ -195,20 +202,20 @@ def _bc_rows(
         t2, t0, t3 = omega**3 * j, omega**2 * c, omega * mu
     sc2 = 1.0 / (1.0 + t2 + abs(t0))
     sc3 = 1.0 / (1.0 + t3 + abs(t0))
-    rows = np.empty((4, 4))
     for i in range(4):
         rows[0, i] = at0[0, i]
         rows[1, i] = a * at0[2, i] - b * at0[1, i]
         rows[2, i] = sc2 * (at1[2, i] - t2 * at1[1, i] - t0 * at1[0, i])
         rows[3, i] = sc3 * (at1[3, i] + t3 * at1[0, i] + t0 * at1[1, i])
-    return rows
 
 
 def _rows(
     omega: float, s: float, mu: float, j: float, c: float, small: bool
 ) -> list[list[float]]:
     """:func:`_bc_rows` as nested lists."""
-    return _bc_rows(float(omega), s, mu, j, c, small).tolist()
+    rows = np.empty((4, 4))
+    _bc_rows(float(omega), float(s), float(mu), float(j), float(c), bool(small), rows)
+    return rows.tolist()
 
 
 def _det4(m: list[list[float]]) -> float:
@@ -490,7 +497,10 @@ def _count_large(
     # det of this matrix is F(Omega) (s / Omega + 1) / den with F the bounded
     # frequency function: its sign is known accurately even next to a pole
     f = _fast_function(omega, s, mu, j, c)
-    det_sign = 0 if f == 0.0 else (1 if (f > 0.0) == (den > 0.0) else -1)
+    if abs(f) <= _fast_bound(omega, s, mu, j, c):
+        det_sign = 0  # drowned in round-off: trust the pivots
+    else:
+        det_sign = 1 if (f > 0.0) == (den > 0.0) else -1
     if math.isinf(s):
         d = _assemble(s, 0.0, 0.0, 0.0, k_vv, k_vT, k_TT)
         neg = _negative_pivots(d, 2, det_sign)
@@ -543,6 +553,45 @@ def _fast_function(
     a, b = (1.0, 0.0) if math.isinf(s) else (s / (s + omega), omega / (s + omega))
     scale = (1.0 + omega * mu + w2 * abs(c)) * (1.0 + w3 * j + w2 * abs(c))
     return (a * d1 + b * d2) / scale
+
+
+@numba.njit(cache=True)
+def _fast_bound(
+    omega: float, s: float, mu: float, j: float, c: float
+) -> float:  # pragma: no cover - compiled
+    """Round-off level of :func:`_fast_function`: 8 eps times the sum of |terms|.
+
+    Heavy tip bodies make the terms of ``Delta_{1,2}`` large and cancelling; within
+    this level of zero the sign of the function carries no information.
+    """
+    cw = math.cos(omega)
+    sw = math.sin(omega)
+    e = math.exp(-omega)
+    th = (1.0 - e * e) / (1.0 + e * e)
+    sh = 2.0 * e / (1.0 + e * e)
+    w2 = omega * omega
+    w3 = w2 * omega
+    w4 = w2 * w2
+    q = abs(mu * j - c * c) * w4
+    m1 = (
+        sh
+        + abs(cw)
+        + mu * omega * (abs(sw) + abs(cw) * th)
+        + j * w3 * (abs(sw) + abs(cw) * th)
+        + q * (sh + abs(cw))
+        + 2.0 * abs(c) * w2 * abs(sw) * th
+    )
+    m2 = (
+        abs(cw) * th
+        + abs(sw)
+        + 2.0 * mu * omega * abs(sw) * th
+        + 2.0 * j * w3 * abs(cw)
+        + q * (abs(sw) + abs(cw) * th)
+        + 2.0 * abs(c) * w2 * (abs(cw) * th + abs(sw))
+    )
+    a, b = (1.0, 0.0) if math.isinf(s) else (s / (s + omega), omega / (s + omega))
+    scale = (1.0 + omega * mu + w2 * abs(c)) * (1.0 + w3 * j + w2 * abs(c))
+    return 8.0 * 2.220446049250313e-16 * (a * m1 + b * m2) / scale
 
 
 @numba.njit(cache=True)
@@ -685,13 +734,12 @@ def _polish(
     elif flo != 0.0 and (flo < 0.0) != (fhi < 0.0):
         r = _illinois(lo, hi, flo, fhi, s, mu, j, c, small)
     if lo < r <= hi:
-        # the count resolves a root to ~1e-12 relative in general, less where the
-        # dynamic stiffness is ill-conditioned: widen the check before giving up
-        for delta in (1e-12, 1e-9, 1e-6):
-            below, above = r * (1.0 - delta), r * (1.0 + delta)
-            ok_lo = below <= lo or _count_nb(below, s, mu, j, c) == clo
-            if ok_lo and (above >= hi or _count_nb(above, s, mu, j, c) == clo + 1):
-                return r
+        # accepted only if the count brackets it to 1e-12 (a wider check could
+        # accept the wrong one of two close roots)
+        below, above = r * (1.0 - 1e-12), r * (1.0 + 1e-12)
+        ok_lo = below <= lo or _count_nb(below, s, mu, j, c) == clo
+        if ok_lo and (above >= hi or _count_nb(above, s, mu, j, c) == clo + 1):
+            return r
     for _ in range(2200):
         mid = 0.5 * (lo + hi)
         if mid <= lo or mid >= hi:
@@ -705,10 +753,11 @@ def _polish(
 
 @numba.njit(cache=True)
 def _solve(
-    n: int, s: float, mu: float, j: float, c: float
-) -> tuple[np.ndarray, int]:  # pragma: no cover - compiled
-    """First ``n`` roots; status 0 ok, 1 no bracket, 2 no lowest root, 3 too few."""
-    out = np.full(n, np.nan)
+    n: int, s: float, mu: float, j: float, c: float, out: np.ndarray
+) -> int:  # pragma: no cover - compiled
+    """First ``n`` roots into ``out``; status 0 ok, 1 no bracket, 2 no lowest root,
+    3 too few."""
+    out[:] = np.nan
     points = [0.0]
     counts = [0]
     k = 1
@@ -718,7 +767,7 @@ def _solve(
         counts.append(_count_nb(w, s, mu, j, c))
         k += 1
         if k > 4 * n + 20:
-            return out, 1
+            return 1
     if counts[1] > 0:
         # roots below pi: walk down pi/2, 1, 1/2, 1/4, ... until none lies below, so
         # that no interval straddles the basis switch at Omega = 1
@@ -737,7 +786,7 @@ def _solve(
                 break
             w = _SMALL if w > _SMALL else 0.5 * w
         if not found:
-            return out, 2
+            return 2
         new_w = [0.0]
         new_c = [0]
         new_w.pop()
@@ -791,8 +840,9 @@ def _solve(
             st_clo.append(clo)
             st_chi.append(cm)
     if found_n < n:
-        return out, 3
-    return np.sort(out), 0
+        return 3
+    out.sort()
+    return 0
 
 
 def _count(omega: float, s: float, mu: float, j: float, c: float) -> int:
@@ -881,7 +931,8 @@ def solve_frequency_equation(
     n = int(n_modes)
     s, mu, j, c = validate_dimensionless(s, mu, j, c)
 
-    roots, status = _solve(n, s, mu, j, c)
+    roots = np.empty(n)
+    status = _solve(n, s, mu, j, c, roots)
     if status != 0:
         what = {
             1: f"could not bracket {n} roots",
