@@ -84,7 +84,8 @@ def amplitude_spectrum(t: ArrayLike, y: ArrayLike, *, pad: int = 8) -> Spectrum:
     n_fft = pad * (1 << int(np.ceil(np.log2(tt.size))))
     spec = np.fft.rfft((yy - yy.mean()) * w, n_fft)
     amp = 2.0 * np.abs(spec) / w.sum()
-    return Spectrum(frequency=np.fft.rfftfreq(n_fft, step), amplitude=amp)
+    freq = np.asarray(np.fft.rfftfreq(n_fft, step), dtype=np.float64)
+    return Spectrum(frequency=freq, amplitude=np.asarray(amp, dtype=np.float64))
 
 
 def dominant_frequencies(

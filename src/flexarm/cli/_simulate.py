@@ -102,6 +102,7 @@ def run(args: argparse.Namespace) -> int:
         DEFAULT_ATOL,
         DEFAULT_RTOL,
         DEFAULT_SAMPLE_RATE,
+        Solution,
         paper_initial_state,
         parse_torque_spec,
         simulate,
@@ -134,10 +135,7 @@ def run(args: argparse.Namespace) -> int:
         arm = arm.with_modes(v.mode_count("--modes", int(k) if k.is_integer() else k))
     torque = parse_torque_spec(args.torque, arm.n_links)
     model = assemble_model(arm, damping=args.damping)
-    if args.scenario == "paper":
-        q0, qd0 = paper_initial_state(model)
-    else:
-        q0 = qd0 = None
+    q0, qd0 = paper_initial_state(model) if args.scenario == "paper" else (None, None)
     out = Path(args.out) if args.out else None
     try:
         sol = simulate(
@@ -156,7 +154,7 @@ def run(args: argparse.Namespace) -> int:
         )
     except SimulationError as err:
         part = err.partial
-        if args.plot and part is not None and getattr(part, "t", ()).size > 1:
+        if args.plot and isinstance(part, Solution) and part.t.size > 1:
             part.plot(args.plot)
         raise
     print(sol.summary())

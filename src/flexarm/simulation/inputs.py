@@ -213,7 +213,9 @@ def _time(name: str, value: object, *, positive: bool = False) -> float:
 
 def zero_torque(n_joints: int) -> TorqueTable:
     """``u = 0`` for all t, shape (n,)."""
-    return TorqueTable(times=[0.0], values=np.zeros((1, n_joints)), description="zero")
+    return TorqueTable(
+        times=np.zeros(1), values=np.zeros((1, n_joints)), description="zero"
+    )
 
 
 def constant_torque(values: ArrayLike) -> TorqueTable:
@@ -221,7 +223,7 @@ def constant_torque(values: ArrayLike) -> TorqueTable:
     v = np.array(values, dtype=float).reshape(-1)
     u = _vector("torque", v, v.size)
     return TorqueTable(
-        times=[0.0],
+        times=np.zeros(1),
         values=u[None, :],
         description="constant:" + ",".join(f"{x:g}" for x in u),
     )
@@ -233,7 +235,7 @@ def step_torque(time: float, values: ArrayLike) -> TorqueTable:
     u = _vector("torque", v, v.size)
     t = _time("step time", time)
     return TorqueTable(
-        times=[t, t],
+        times=np.array([t, t]),
         values=np.vstack([np.zeros_like(u), u]),
         description=f"step:{t:g}:" + ",".join(f"{x:g}" for x in u),
     )
@@ -261,7 +263,7 @@ def bang_bang_torque(
         )
     z = np.zeros_like(a)
     return TorqueTable(
-        times=[0.0, ts, ts, te, te],
+        times=np.array([0.0, ts, ts, te, te]),
         values=np.vstack([a, a, -a, -a, z]),
         description=f"bang-bang:{ts:g}:{te:g}:" + ",".join(f"{x:g}" for x in a),
     )

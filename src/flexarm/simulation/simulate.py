@@ -68,7 +68,7 @@ def _held_flags(shafts: object, n: int) -> tuple[bool, ...]:
             f"`shafts` must be 'free', 'held' or {n} bools; got {shafts!r}"
         )
     try:
-        flags = tuple(shafts)  # type: ignore[arg-type]
+        flags: tuple[object, ...] = tuple(shafts)  # type: ignore[arg-type]
     except TypeError as err:
         raise ParameterError(
             f"`shafts` must be 'free', 'held' or {n} bools; got {shafts!r}"
@@ -237,6 +237,7 @@ def simulate(
                 )
     if scenario is None:
         scenario = "rest" if q0 is None and qd0 is None else "custom"
+    report: Callable[[float], None] | None
     if isinstance(progress, bool):
         bar = ProgressBar(0.0, T) if progress else None
         report = bar
