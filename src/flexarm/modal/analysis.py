@@ -9,6 +9,13 @@ factor ``P`` (default ``P = m = rho l``), so that (17) gives ``P diag(w^2)``.
 Sign convention: every mode has ``phi(l) > 0``; a mode whose tip does not move
 (``|phi(l)|`` at round-off level) has ``phi'(l) > 0`` instead.
 
+Accuracy: (16) and (17) hold to ~1e-12 for 30 modes (tests/modal). A mode with
+``Omega = beta l << 1`` (the rigid rotation on a weak spring, ``s -> 0``) is found in
+the Krylov–Duncan basis and mapped to the bounded basis of ``LinkModes``, whose
+coefficients then grow like ``Omega^-3``; evaluating its curvature loses about
+``log10(Omega^-3)`` digits (still ~1e-11 in (17) at ``s = 1e-9``).
+``LinkModes.modal_stiffness`` uses ``w^2`` directly and is exact.
+
 References
 ----------
 MODEL.md §2; the paper's (8)–(17).
