@@ -119,3 +119,24 @@ def test_bad_torque_table_exit_status_2(tmp_path, capsys):
     argv = ["simulate", ARM, "--duration", "1", "--torque", f"table:{table}"]
     assert main(argv) == 2
     assert "strictly increasing" in capsys.readouterr().err
+
+
+def test_diverging_run_exits_1_and_keeps_partial_csv(tmp_path, capsys):
+    # a torque table ramping to 1e300 N m: the rates pass the divergence limit at once
+    table = tmp_path / "huge.csv"
+    table.write_text("t,u_1,u_2\n0,0,0\n1,1e300,0\n")
+    out = tmp_path / "div.csv"
+    argv = [
+        "simulate", ARM, "--duration", "1", "--torque", f"table:{table}",
+        "--out", str(out),
+    ]  # fmt: skip
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert "diverged" in err
+    assert "written to" in err
+    header, data = _read(out)
+    assert header[0] == "t"
+    assert data.shape[0] >= 1
+    assert np.all(data[:, 0] < 1.0)
+    meta = json.loads((tmp_path / "div.meta.json").read_text())
+    assert meta["success"] is False
