@@ -281,7 +281,7 @@ def link_modes(
     >>> from flexarm.modal.analysis import link_modes
     >>> m = link_modes(FlexibleLink(length=1.0, linear_density=1.0,
     ...                             flexural_rigidity=1.0), float("inf"), n_modes=2)
-    >>> [round(b, 6) for b in m.beta_l]
+    >>> m.beta_l.round(6).tolist()
     [1.875104, 4.694091]
     """
     s, mu, j, c = dimensionless_groups(link, stiffness, tip)

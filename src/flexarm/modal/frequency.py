@@ -917,7 +917,7 @@ def solve_frequency_equation(
     Examples
     --------
     >>> from flexarm.modal.frequency import solve_frequency_equation
-    >>> [round(w, 6) for w in solve_frequency_equation(3, float("inf"))]
+    >>> solve_frequency_equation(3, float("inf")).round(6).tolist()
     [1.875104, 4.694091, 7.854757]
     """
     if (
