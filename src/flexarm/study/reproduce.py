@@ -424,12 +424,12 @@ def _write_release_csv(path: Path, releases: Sequence[ReleaseRun]) -> None:
                 [
                     r.shafts,
                     format_stiffness(r.stiffness),
-                    *(f"{v:.10g}" for v in f),
+                    *(f"{v:.6g}" for v in f),
                     f"{r.initial_tip_deflection:.10g}",
                     f"{r.initial_static_error:.10g}",
                     f"{r.initial_rate:.10g}",
                     f"{r.initial_relative_angle:.10g}",
-                    f"{float(np.max(np.abs(r.relative_angle))):.10g}",
-                    f"{float(np.max(np.abs(r.tip_deflection))):.10g}",
+                    f"{float(np.max(np.abs(r.relative_angle))):.8g}",
+                    f"{float(np.max(np.abs(r.tip_deflection))):.8g}",
                 ]
             )

@@ -80,7 +80,8 @@ class ReleaseRun:
         Inertial Y0 coordinate of the arm's tip [m]: its displacement across the
         stretched arm (which lies along X0), rigid motion included.
     tip_frequencies_hz : ndarray, shape (k,)
-        Dominant frequencies of the tip deflection [Hz], strongest first.
+        Dominant frequencies of the tip deflection [Hz], strongest first; peaks
+        below :data:`PEAK_FLOOR` of the strongest are left out.
     damped : DampedModes
         Modes of the same model linearised about the stretched arm, with its
         damping: the frequencies the response should show.
@@ -229,10 +230,20 @@ def release_run(
     )
 
 
+#: Spectral peaks weaker than this fraction of the strongest are not reported: they
+#: are round-off and leakage, not modes (the free arm's "second peak" is ~1e-5).
+PEAK_FLOOR: float = 1e-3
+
+
 def _dominant(t: FloatArray, y: FloatArray, n: int) -> FloatArray:
     # Peaks below two periods per record are drift (free shafts: a mechanism), not
-    # vibration; they are left out.
-    from flexarm.analysis.spectrum import dominant_frequencies
+    # vibration; they are left out, and so are peaks below PEAK_FLOOR.
+    from flexarm.analysis.spectrum import amplitude_spectrum, dominant_frequencies
 
     f_min = 2.0 / float(t[-1] - t[0])
-    return np.asarray(dominant_frequencies(t, y, n_peaks=n, f_min=f_min), dtype=float)
+    peaks = np.asarray(dominant_frequencies(t, y, n_peaks=n, f_min=f_min), dtype=float)
+    if peaks.size == 0:
+        return peaks
+    spec = amplitude_spectrum(t, y)
+    height = np.interp(peaks, spec.frequency, spec.amplitude)
+    return peaks[height >= PEAK_FLOOR * height[0]]
