@@ -11,6 +11,8 @@ from __future__ import annotations
 import csv
 import logging
 import math
+import subprocess
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -18,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from flexarm._warmup import start_background_warmup
 from flexarm.description import ArmDescription
 from flexarm.description._validate import positive
 from flexarm.dynamics.assemble import parse_damping
@@ -110,6 +113,17 @@ def _default_arm() -> ArmDescription:
     from flexarm.models import tekweme_two_link
 
     return tekweme_two_link()
+
+
+def _join(process: subprocess.Popen[bytes] | None, timeout: float = 300.0) -> None:
+    """Wait for the kernel warm-up; if it fails, the study compiles in-process."""
+    if process is None:
+        return
+    try:
+        process.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
 
 
 def is_paper_arm(arm: ArmDescription) -> bool:
@@ -208,97 +222,103 @@ def reproduce(
             progress(k, n_steps, message)
 
     written: list[Path] = []
-    with staged_directory(out) as stage:
+    # Compile the simulation kernels on the second core meanwhile (flexarm._warmup).
+    warmup = start_background_warmup()
+    try:
+        with staged_directory(out) as stage:
 
-        def save(fig: object, name: str) -> None:
-            for p in figures.save_figure(fig, stage / name, formats):  # type: ignore[arg-type]
-                written.append(p.relative_to(stage))
+            def save(fig: object, name: str) -> None:
+                for p in figures.save_figure(fig, stage / name, formats):  # type: ignore[arg-type]
+                    written.append(p.relative_to(stage))
 
-        step("Table 2: link frequencies from the frequency equation (13)")
-        table = frequency_table(arm, sig, compare_with_paper=is_paper_arm(arm))
-        table.write_csv(stage / "table2.csv")
-        (stage / "table2.md").write_text(table.to_markdown(), encoding="utf-8")
-        written += [Path("table2.csv"), Path("table2.md")]
-        fits = fit_paper_tip_loads(arm, table)
+            step("Table 2: link frequencies from the frequency equation (13)")
+            table = frequency_table(arm, sig, compare_with_paper=is_paper_arm(arm))
+            table.write_csv(stage / "table2.csv")
+            (stage / "table2.md").write_text(table.to_markdown(), encoding="utf-8")
+            written += [Path("table2.csv"), Path("table2.md")]
+            fits = fit_paper_tip_loads(arm, table)
 
-        step("Figs 3-6: mode shapes" + ("" if draw else " (not drawn)"))
-        by_sigma = [(s, modal_analysis(arm.with_stiffness(s))) for s in sig]
-        slopes = np.array(
-            [
+            step("Figs 3-6: mode shapes" + ("" if draw else " (not drawn)"))
+            by_sigma = [(s, modal_analysis(arm.with_stiffness(s))) for s in sig]
+            slopes = np.array(
                 [
-                    float(np.sign(lm.tip_value[j]) * lm.base_slope[j])
-                    for lm in modes
-                    for j in range(min(2, lm.n_modes))
+                    [
+                        float(np.sign(lm.tip_value[j]) * lm.base_slope[j])
+                        for lm in modes
+                        for j in range(min(2, lm.n_modes))
+                    ]
+                    for _, modes in by_sigma
                 ]
-                for _, modes in by_sigma
-            ]
-        )
-        for i in range(arm.n_links if draw else 0):
-            for j in range(min(2, arm.links[i].modes)):
-                fig = figures.mode_shape_figure(
-                    [(s, modes[i]) for s, modes in by_sigma], link=i + 1, mode=j + 1
-                )
-                save(fig, f"fig_mode_shape_phi{i + 1}{j + 1}")
-
-        step("Whole-arm frequencies, shafts held and free")
-        whole = whole_arm_table(arm, sig, convergence_modes)
-        whole.write_csv(stage / "whole_arm_frequencies.csv")
-        written.append(Path("whole_arm_frequencies.csv"))
-
-        releases = []
-        for shafts in SHAFT_CASES:
-            for s in sig:
-                step(
-                    f"Figs 7-8: release, shafts {shafts}, sigma = {format_stiffness(s)}"
-                )
-                releases.append(
-                    release_run(
-                        arm.with_stiffness(s),
-                        shafts=shafts,
-                        duration=duration,
-                        sample_time=sample_time,
-                        damping=damping,
-                        tip_deflection=PAPER_TIP_DEFLECTION,
-                    )
-                )
-        _write_release_csv(stage / "release_summary.csv", releases)
-        written.append(Path("release_summary.csv"))
-
-        step("Figs 7-8: figures" + ("" if draw else " (not drawn)"))
-        if draw:
-            _release_figures(releases, save)
-
-        step(
-            "Dimensionless frequencies (hinge to clamp)"
-            + ("" if draw else " (not drawn)")
-        )
-        notes: tuple[str, ...] = ()
-        if draw:
-            _dimensionless_figures(arm, sig, save)
-        else:
-            notes = (
-                "Figures were not drawn in this run (no figure format requested).",
             )
+            for i in range(arm.n_links if draw else 0):
+                for j in range(min(2, arm.links[i].modes)):
+                    fig = figures.mode_shape_figure(
+                        [(s, modes[i]) for s, modes in by_sigma], link=i + 1, mode=j + 1
+                    )
+                    save(fig, f"fig_mode_shape_phi{i + 1}{j + 1}")
 
-        step("Report")
-        result = StudyResult(
-            out=Path(out),
-            files=(),
-            arm=arm,
-            table=table,
-            fits=fits,
-            releases=tuple(releases),
-            whole_arm=whole,
-            duration=duration,
-            damping=damping_name,
-            elapsed=time.perf_counter() - start,
-            base_slopes=slopes,
-            notes=notes,
-        )
-        from flexarm.study.report import write_report
+            # Modal-only work, while the simulation kernels compile in the background.
+            step(
+                "Dimensionless frequencies (hinge to clamp)"
+                + ("" if draw else " (not drawn)")
+            )
+            notes: tuple[str, ...] = ()
+            if draw:
+                _dimensionless_figures(arm, sig, save)
+            else:
+                notes = (
+                    "Figures were not drawn in this run (no figure format requested).",
+                )
 
-        written += write_report(stage, result, tuple(written))
-    elapsed = time.perf_counter() - start
+            step("Whole-arm frequencies, shafts held and free")
+            _join(warmup)
+            whole = whole_arm_table(arm, sig, convergence_modes)
+            whole.write_csv(stage / "whole_arm_frequencies.csv")
+            written.append(Path("whole_arm_frequencies.csv"))
+
+            releases = []
+            for shafts in SHAFT_CASES:
+                for s in sig:
+                    label = format_stiffness(s)
+                    step(f"Figs 7-8: release, shafts {shafts}, sigma = {label}")
+                    releases.append(
+                        release_run(
+                            arm.with_stiffness(s),
+                            shafts=shafts,
+                            duration=duration,
+                            sample_time=sample_time,
+                            damping=damping,
+                            tip_deflection=PAPER_TIP_DEFLECTION,
+                        )
+                    )
+            _write_release_csv(stage / "release_summary.csv", releases)
+            written.append(Path("release_summary.csv"))
+
+            step("Figs 7-8: figures" + ("" if draw else " (not drawn)"))
+            if draw:
+                _release_figures(releases, save)
+
+            step("Report")
+            result = StudyResult(
+                out=Path(out),
+                files=(),
+                arm=arm,
+                table=table,
+                fits=fits,
+                releases=tuple(releases),
+                whole_arm=whole,
+                duration=duration,
+                damping=damping_name,
+                elapsed=time.perf_counter() - start,
+                base_slopes=slopes,
+                notes=notes,
+            )
+            from flexarm.study.report import write_report
+
+            written += write_report(stage, result, tuple(written))
+        elapsed = time.perf_counter() - start
+    finally:
+        _join(warmup, timeout=0.0 if sys.exc_info()[0] else 300.0)
     return StudyResult(
         out=Path(out),
         files=tuple(written),

@@ -1,0 +1,80 @@
+"""Compile (and cache) the dynamics and integrator kernels in a helper process.
+
+numba compiles each kernel on its first call and caches the machine code on disk.
+On a fresh install that first call costs tens of seconds; ``flexarm reproduce``
+starts this module in a second process (``python -m flexarm._warmup``) so that the
+simulation kernels compile on the second core while the modal analysis runs on the
+first. The kernels only see array types, not values, so a two-link model built from
+placeholder modes compiles exactly what the study later loads from the cache.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+
+__all__ = ["start_background_warmup", "warm_simulation_kernels"]
+
+
+def _placeholder_modes(arm):  # type: ignore[no-untyped-def]
+    from flexarm.modal.link_modes import LinkModes, TipLoad
+
+    out = []
+    for link, joint in zip(arm.links, arm.joints, strict=True):
+        m = link.modes
+        # Any independent smooth shapes do: the kernels' types do not depend on them.
+        coefficients = np.zeros((m, 4))
+        coefficients[:, 0] = 1.0
+        coefficients[:, 2] = -1.0
+        beta_l = 1.875 + np.pi * np.arange(m)
+        out.append(
+            LinkModes(
+                length=link.length,
+                linear_density=link.linear_density,
+                flexural_rigidity=link.flexural_rigidity,
+                stiffness=joint.stiffness,
+                tip=TipLoad(),
+                scale=link.mass,
+                beta_l=beta_l,
+                coefficients=coefficients,
+            )
+        )
+    return tuple(out)
+
+
+def warm_simulation_kernels() -> None:
+    """Run every compiled path of the study once, briefly, on placeholder modes."""
+    from flexarm.analysis.whole_arm import whole_arm_modes
+    from flexarm.dynamics.assemble import assemble_model
+    from flexarm.models import tekweme_two_link
+    from flexarm.simulation.scenarios import static_tip_deflection_state
+    from flexarm.simulation.simulate import simulate
+
+    arm = tekweme_two_link()
+    model = assemble_model(arm, _placeholder_modes(arm), damping="paper")
+    q0, qd0 = static_tip_deflection_state(model, link=0, deflection=1e-3)
+    for shafts in ("held", "free"):
+        whole_arm_modes(model, shafts=shafts)
+        simulate(model, 0.01, q0=q0, qd0=qd0, shafts=shafts, sample_rate=1000.0)
+        simulate(
+            model, 0.01, q0=q0, qd0=qd0, shafts=shafts, t_eval=np.linspace(0, 0.01, 5)
+        )
+
+
+def start_background_warmup() -> subprocess.Popen[bytes] | None:
+    """Start :func:`warm_simulation_kernels` in a second process; None if it cannot."""
+    try:
+        return subprocess.Popen(
+            [sys.executable, "-m", "flexarm._warmup"],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    except OSError:
+        return None
+
+
+if __name__ == "__main__":
+    warm_simulation_kernels()
