@@ -1,9 +1,22 @@
 """flexarm: planar multilink flexible robots with elastic joint-link couplings.
 
-Data flow: arm description -> link modes -> assembled model -> simulation -> results.
+Data flow: arm description -> link modes -> assembled model -> simulation -> results::
+
+    import flexarm as fa
+    arm = fa.tekweme_two_link(stiffness=300.0)   # or fa.load_arm("arm.toml")
+    modes = fa.modal_analysis(arm)                # tuple[LinkModes], MODEL.md §2
+    model = fa.assemble_model(arm, modes)         # ArmModel, MODEL.md §3-4
+    sol = fa.simulate(model, 5.0, scenario="paper", shafts="held")
+    sol.to_csv("release.csv")
+
+Only the light description layer is imported eagerly; everything else (which
+loads numba, scipy or matplotlib) is imported on first use.
 """
 
 from __future__ import annotations
+
+import importlib
+from typing import Any
 
 __version__ = "0.1.0"
 
@@ -18,6 +31,51 @@ from flexarm.exceptions import (
     SimulationError,
 )
 from flexarm.modal.link_modes import LinkModes, TipLoad
+
+_LAZY = {
+    # arm files and presets
+    "load_arm": "flexarm.io.arm_file",
+    "dump_arm": "flexarm.io.arm_file",
+    "tekweme_two_link": "flexarm.models",
+    "de_luca_siciliano_two_link": "flexarm.models",
+    # link modes
+    "tip_loads": "flexarm.modal.tip_loads",
+    "link_modes": "flexarm.modal.analysis",
+    "modal_analysis": "flexarm.modal.analysis",
+    "solve_frequency_equation": "flexarm.modal.frequency",
+    "count_roots_below": "flexarm.modal.frequency",
+    "paper_frequency_function": "flexarm.modal.closed_form",
+    "beta_l": "flexarm.modal.dimensionless",
+    "stiffness_sweep": "flexarm.modal.dimensionless",
+    "DimensionlessSweep": "flexarm.modal.dimensionless",
+    # assembled model and its analysis
+    "assemble_model": "flexarm.dynamics.assemble",
+    "ArmModel": "flexarm.dynamics.model",
+    "whole_arm_modes": "flexarm.analysis.whole_arm",
+    "WholeArmModes": "flexarm.analysis.whole_arm",
+    "linearize": "flexarm.analysis.linearize",
+    "LinearModel": "flexarm.analysis.linearize",
+    "dominant_frequencies": "flexarm.analysis.spectrum",
+    # simulation
+    "simulate": "flexarm.simulation.simulate",
+    "Solution": "flexarm.simulation.solution",
+    "paper_initial_state": "flexarm.simulation.scenarios",
+    "static_tip_deflection_state": "flexarm.simulation.scenarios",
+    "parse_torque_spec": "flexarm.simulation.inputs",
+    "zero_torque": "flexarm.simulation.inputs",
+    "constant_torque": "flexarm.simulation.inputs",
+    "step_torque": "flexarm.simulation.inputs",
+    "bang_bang_torque": "flexarm.simulation.inputs",
+    "read_torque_table": "flexarm.simulation.inputs",
+    # plots, study, validation
+    "plot_mode_shapes": "flexarm.plotting.modes",
+    "plot_dimensionless_frequencies": "flexarm.plotting.dimensionless",
+    "plot_response": "flexarm.plotting.timeplot",
+    "reproduce": "flexarm.study.reproduce",
+    "validation_study": "flexarm.validation.study",
+    "arm_modes_fe": "flexarm.validation.arm_fe",
+    "link_frequencies_fe": "flexarm.validation.beam_fe",
+}
 
 __all__ = [
     "ArmDescription",
@@ -34,4 +92,18 @@ __all__ = [
     "TipLoad",
     "TipPayload",
     "__version__",
+    *sorted(_LAZY),
 ]
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'flexarm' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

@@ -132,11 +132,11 @@ def test_near_rigid_mode_at_tiny_stiffness_is_normalised():
     [
         ({"stiffness": -1.0}, "stiffness"),
         ({"stiffness": math.nan}, "stiffness"),
-        ({"stiffness": 1.0, "tip": TipLoad(mass=-0.1)}, "tip.mass"),
-        ({"stiffness": 1.0, "tip": TipLoad(inertia=math.nan)}, "tip.inertia"),
+        ({"stiffness": 1.0, "tip": {"mass": -0.1}}, "tip.mass"),
+        ({"stiffness": 1.0, "tip": {"inertia": math.nan}}, "tip.inertia"),
         (
-            {"stiffness": 1.0, "tip": TipLoad(mass=0.1, inertia=0.1, coupling=0.2)},
-            "tip.coupling",
+            {"stiffness": 1.0, "tip": {"mass": 0.1, "inertia": 0.1, "coupling": 0.2}},
+            "tip",
         ),
         ({"stiffness": 1.0, "n_modes": 0}, "n_modes"),
         ({"stiffness": 1.0, "n_modes": 31}, "n_modes"),
@@ -146,5 +146,13 @@ def test_near_rigid_mode_at_tiny_stiffness_is_normalised():
 )
 def test_bad_input_raises(kwargs, field):
     link = FlexibleLink(length=0.5, linear_density=0.3, flexural_rigidity=5.0)
+
+    def call() -> None:
+        # a TipLoad validates itself on construction, so it is built in here
+        args = dict(kwargs)
+        if "tip" in args:
+            args["tip"] = TipLoad(**args["tip"])
+        link_modes(link, **args)
+
     with pytest.raises(ParameterError, match=rf"`{field}`"):
-        link_modes(link, **kwargs)
+        call()

@@ -7,7 +7,7 @@ import sys
 import time
 
 from flexarm.study.figures import FIGURE_FORMATS
-from flexarm.study.reproduce import DEFAULT_DURATION, reproduce
+from flexarm.study.paper import DEFAULT_DURATION
 
 __all__ = ["add_args", "run"]
 
@@ -66,6 +66,8 @@ def run(args: argparse.Namespace) -> int:
     ParameterError
         Bad arguments or an unwritable output directory (the CLI exits with 2).
     """
+    from flexarm.study.reproduce import reproduce
+
     arm = None
     if args.arm is not None:
         from flexarm.io.arm_file import load_arm

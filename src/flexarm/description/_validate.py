@@ -75,13 +75,20 @@ def tip_load(name: str, tip: object) -> object:
 
     if not isinstance(tip, TipLoad):
         raise ParameterError(f"`{name}` must be a TipLoad; got {type(tip).__name__}")
-    m = non_negative(f"{name}.mass", tip.mass)
-    j = non_negative(f"{name}.inertia", tip.inertia)
-    c = finite(f"{name}.coupling", tip.coupling)
+    rigid_body_moments(
+        name,
+        non_negative(f"{name}.mass", tip.mass),
+        non_negative(f"{name}.inertia", tip.inertia),
+        finite(f"{name}.coupling", tip.coupling),
+    )
+    return tip
+
+
+def rigid_body_moments(name: str, mass: float, inertia: float, coupling: float) -> None:
+    """Raise unless ``mass * inertia >= coupling^2`` (``M_L J_L >= MD^2``)."""
     # relative slack for round-off in a computed rigid body (equality = point mass)
-    if m * j < c * c * (1.0 - 1e-12):
+    if mass * inertia < coupling * coupling * (1.0 - 1e-12):
         raise ParameterError(
             f"`{name}` must satisfy mass * inertia >= coupling^2 "
-            f"(M_L J_L >= MD^2); got {m:g} * {j:g} < {c:g}^2"
+            f"(M_L J_L >= MD^2); got {mass:g} * {inertia:g} < {coupling:g}^2"
         )
-    return tip

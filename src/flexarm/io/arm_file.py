@@ -265,13 +265,12 @@ def _tip_load(problems: _Problems, t: Mapping[str, Any], path: str) -> TipLoad |
     c = problems.number(t, "coupling", path, v.finite)
     if m is None or j is None or c is None:
         return None
-    tip = TipLoad(mass=m, inertia=j, coupling=c)
     try:
-        v.tip_load(path, tip)
+        v.rigid_body_moments(path, m, j, c)
     except ParameterError as err:
         problems.add(str(err))
         return None
-    return tip
+    return TipLoad(mass=m, inertia=j, coupling=c)
 
 
 def _joint(problems: _Problems, t: Mapping[str, Any], path: str) -> Joint | None:

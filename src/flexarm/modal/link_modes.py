@@ -40,6 +40,14 @@ class TipLoad:
     inertia: float = 0.0
     coupling: float = 0.0
 
+    def __post_init__(self) -> None:
+        from flexarm.description._validate import finite, non_negative, tip_load
+
+        object.__setattr__(self, "mass", non_negative("tip.mass", self.mass))
+        object.__setattr__(self, "inertia", non_negative("tip.inertia", self.inertia))
+        object.__setattr__(self, "coupling", finite("tip.coupling", self.coupling))
+        tip_load("tip", self)
+
 
 def gauss_legendre_nodes(
     length: float, omega_max: float

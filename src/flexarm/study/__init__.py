@@ -6,18 +6,8 @@ Not imported by ``import flexarm`` (it pulls in simulation and plotting); use
 
 from __future__ import annotations
 
-from flexarm.study.arm_modes import WholeArmTable, whole_arm_table
-from flexarm.study.explain import TipLoadFit, fit_paper_tip_loads
-from flexarm.study.paper import (
-    PAPER_FREQUENCY_LABELS,
-    PAPER_STIFFNESSES,
-    PAPER_TABLE2_HZ,
-    PAPER_TIP_DEFLECTION,
-    paper_table2,
-)
-from flexarm.study.reproduce import StudyResult, is_paper_arm, reproduce
-from flexarm.study.table2 import FrequencyTable, frequency_table
-from flexarm.study.transient import ReleaseRun, release_run, static_deflection
+import importlib
+from typing import Any
 
 __all__ = [
     "PAPER_FREQUENCY_LABELS",
@@ -38,3 +28,30 @@ __all__ = [
     "static_deflection",
     "whole_arm_table",
 ]
+
+_LAZY = {
+    "FrequencyTable": "flexarm.study.table2",
+    "PAPER_FREQUENCY_LABELS": "flexarm.study.paper",
+    "PAPER_STIFFNESSES": "flexarm.study.paper",
+    "PAPER_TABLE2_HZ": "flexarm.study.paper",
+    "PAPER_TIP_DEFLECTION": "flexarm.study.paper",
+    "ReleaseRun": "flexarm.study.transient",
+    "StudyResult": "flexarm.study.reproduce",
+    "TipLoadFit": "flexarm.study.explain",
+    "WholeArmTable": "flexarm.study.arm_modes",
+    "fit_paper_tip_loads": "flexarm.study.explain",
+    "frequency_table": "flexarm.study.table2",
+    "is_paper_arm": "flexarm.study.reproduce",
+    "paper_table2": "flexarm.study.paper",
+    "release_run": "flexarm.study.transient",
+    "reproduce": "flexarm.study.reproduce",
+    "static_deflection": "flexarm.study.transient",
+    "whole_arm_table": "flexarm.study.arm_modes",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'flexarm.study' has no attribute {name!r}")
+    return getattr(importlib.import_module(module), name)

@@ -13,6 +13,7 @@ import numpy as np
 from flexarm._typing import FloatArray
 
 __all__ = [
+    "DEFAULT_DURATION",
     "PAPER_FREQUENCY_LABELS",
     "PAPER_STIFFNESSES",
     "PAPER_TABLE2_HZ",
@@ -50,3 +51,8 @@ def paper_table2(stiffness: float) -> FloatArray | None:
         if s == stiffness:
             return np.array(PAPER_TABLE2_HZ[k])
     return None
+
+
+#: Simulated time after release [s]: about five periods of the slowest held mode,
+#: by which the paper's damping (D = 0.1 sqrt(K), zeta ~ 0.12) has removed > 99 %.
+DEFAULT_DURATION: float = 5.0

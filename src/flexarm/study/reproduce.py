@@ -30,7 +30,11 @@ from flexarm.study import figures
 from flexarm.study._output import staged_directory
 from flexarm.study.arm_modes import WholeArmTable, whole_arm_table
 from flexarm.study.explain import TipLoadFit, fit_paper_tip_loads
-from flexarm.study.paper import PAPER_STIFFNESSES, PAPER_TIP_DEFLECTION
+from flexarm.study.paper import (
+    DEFAULT_DURATION,
+    PAPER_STIFFNESSES,
+    PAPER_TIP_DEFLECTION,
+)
 from flexarm.study.table2 import FrequencyTable, format_stiffness, frequency_table
 from flexarm.study.transient import SHAFT_CASES, ReleaseRun, release_run
 
@@ -45,9 +49,6 @@ __all__ = [
 
 logger = logging.getLogger(__name__)
 
-#: Simulated time after release [s]: about five periods of the slowest held mode,
-#: by which the paper's damping (D = 0.1 sqrt(K), zeta ~ 0.12) has removed > 99 %.
-DEFAULT_DURATION: float = 5.0
 #: Output sample time of the responses [s] (2 kHz, far above the highest mode).
 DEFAULT_SAMPLE_TIME: float = 5e-4
 
