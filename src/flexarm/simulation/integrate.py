@@ -28,8 +28,11 @@ Nonstiff Problems*, 2nd ed., Springer 1993, sec. II.5 and II.6 (DOP853).
 from __future__ import annotations
 
 import hashlib
+import importlib
+import importlib.util
 import inspect
 import math
+import sys
 import types
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -80,12 +83,29 @@ def dop853_coefficients() -> tuple[FloatArray, ...]:
         dense-output coefficients (the last four rows of ``A`` and ``C`` are the extra
         stages of the dense output).
     """
-    from scipy.integrate._ivp import dop853_coefficients as c
-
+    c = _scipy_dop853_module()
     return tuple(
         np.ascontiguousarray(np.asarray(a, dtype=np.float64))
         for a in (c.A, c.B, c.C, c.E3, c.E5, c.D)
     )
+
+
+def _scipy_dop853_module() -> Any:
+    # The coefficient file needs only numpy; loading it by path skips the ~0.6 s
+    # that importing the scipy.integrate package costs a cold `flexarm simulate`.
+    name = "scipy.integrate._ivp.dop853_coefficients"
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.find_spec("scipy")
+    if spec is not None and spec.submodule_search_locations:
+        path = Path(next(iter(spec.submodule_search_locations)))
+        path = path / "integrate" / "_ivp" / "dop853_coefficients.py"
+        file_spec = importlib.util.spec_from_file_location("_flexarm_dop853", path)
+        if path.is_file() and file_spec is not None and file_spec.loader is not None:
+            module = importlib.util.module_from_spec(file_spec)
+            file_spec.loader.exec_module(module)
+            return module
+    return importlib.import_module(name)
 
 
 def _rms(x):  # pragma: no cover - compiled
