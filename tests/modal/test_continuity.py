@@ -55,7 +55,8 @@ def test_slope_matches_hellmann_feynman(tip, log_s):
     m, l = link.mass, link.length
     body = TipLoad(mass=mu * m, inertia=j * m * l**2, coupling=c * m * l)
     sigma = 10.0**log_s * link.flexural_rigidity / l
-    h = 1e-5 * sigma
+    # central difference: truncation ~ (h/sigma)^2 ~ 1e-6, round-off ~ ulp(w^2)/h
+    h = 1e-3 * sigma
     up = link_modes(link, sigma + h, body, n_modes=4).omega ** 2
     down = link_modes(link, sigma - h, body, n_modes=4).omega ** 2
     mid = link_modes(link, sigma, body, n_modes=4)
