@@ -31,6 +31,7 @@ import numpy as np
 
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm.description import ArmDescription, FlexibleLink
+from flexarm.description._validate import as_float
 from flexarm.exceptions import ParameterError
 from flexarm.modal.frequency import (
     MAX_MODES,
@@ -46,18 +47,6 @@ __all__ = [
     "modal_analysis",
     "normalised_coefficients",
 ]
-
-
-def _as_float(name: str, value: object) -> float:
-    if isinstance(value, bool):
-        raise ParameterError(f"`{name}` must be a number; got {value!r}")
-    try:
-        out = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as err:
-        raise ParameterError(f"`{name}` must be a number; got {value!r}") from err
-    if math.isnan(out):
-        raise ParameterError(f"`{name}` must not be NaN")
-    return out
 
 
 def dimensionless_groups(
@@ -90,12 +79,12 @@ def dimensionless_groups(
     tip = TipLoad() if tip is None else tip
     if not isinstance(tip, TipLoad):
         raise ParameterError("`tip` must be a TipLoad")
-    sigma = _as_float("stiffness", stiffness)
+    sigma = as_float("stiffness", stiffness)
     if not sigma >= 0.0:
         raise ParameterError(f"`stiffness` must be in [0, inf] N m/rad; got {sigma:g}")
-    m_l = _as_float("tip.mass", tip.mass)
-    j_l = _as_float("tip.inertia", tip.inertia)
-    md = _as_float("tip.coupling", tip.coupling)
+    m_l = as_float("tip.mass", tip.mass)
+    j_l = as_float("tip.inertia", tip.inertia)
+    md = as_float("tip.coupling", tip.coupling)
     for name, val in (("tip.mass", m_l), ("tip.inertia", j_l)):
         if not 0.0 <= val < math.inf:
             raise ParameterError(f"`{name}` must be finite and >= 0; got {val:g}")
@@ -294,7 +283,7 @@ def link_modes(
         raise ParameterError(
             f"`n_modes` must be an integer in [1, {MAX_MODES}]; got {n!r}"
         )
-    p = link.mass if scale is None else _as_float("scale", scale)
+    p = link.mass if scale is None else as_float("scale", scale)
     if not 0.0 < p < math.inf:
         raise ParameterError(f"`scale` must be positive and finite [kg]; got {p:g}")
     roots = solve_frequency_equation(int(n), s, mu, j, c)

@@ -54,6 +54,7 @@ import numba
 import numpy as np
 
 from flexarm._typing import FloatArray
+from flexarm.description._validate import as_float
 from flexarm.exceptions import ModalAnalysisError, ParameterError
 
 __all__ = [
@@ -75,18 +76,6 @@ _POLE = -1000
 
 
 # --------------------------------------------------------------------- validation
-def _number(name: str, value: object) -> float:
-    if isinstance(value, bool):
-        raise ParameterError(f"`{name}` must be a number; got {value!r}")
-    try:
-        out = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as err:
-        raise ParameterError(f"`{name}` must be a number; got {value!r}") from err
-    if math.isnan(out):
-        raise ParameterError(f"`{name}` must not be NaN")
-    return out
-
-
 def validate_dimensionless(
     s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0
 ) -> tuple[float, float, float, float]:
@@ -112,12 +101,12 @@ def validate_dimensionless(
     ParameterError
         NaN, out-of-range values, or a tip body with ``mu j < c^2``.
     """
-    s = _number("s", s)
+    s = as_float("s", s)
     if not s >= 0.0:
         raise ParameterError(f"`s` must be in [0, inf]; got {s:g}")
-    mu = _number("mu", mu)
-    j = _number("j", j)
-    c = _number("c", c)
+    mu = as_float("mu", mu)
+    j = as_float("j", j)
+    c = as_float("c", c)
     for name, val in (("mu", mu), ("j", j)):
         if not 0.0 <= val < math.inf:
             raise ParameterError(f"`{name}` must be finite and >= 0; got {val:g}")
@@ -877,7 +866,7 @@ def count_roots_below(
         Bad groups or ``omega`` not positive and finite.
     """
     s, mu, j, c = validate_dimensionless(s, mu, j, c)
-    omega = _number("omega", omega)
+    omega = as_float("omega", omega)
     if not 0.0 < omega < math.inf:
         raise ParameterError(f"`omega` must be positive and finite; got {omega:g}")
     return _count(omega, s, mu, j, c)

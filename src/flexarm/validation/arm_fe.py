@@ -40,8 +40,6 @@ from flexarm.validation.beam_fe import (
     hermite_mass_matrix,
     hermite_stiffness_matrix,
     lowest_eigenpairs,
-    observed_order,
-    richardson_extrapolate,
 )
 
 __all__ = [
@@ -599,17 +597,4 @@ def arm_frequencies_fe_converged(
             axial_rigidity=axial_rigidity,
         )
         rows.append(arm_modes_fe(model, n_modes, vectors=False).omega)
-    freqs = np.vstack(rows)
-    limit = richardson_extrapolate(freqs[-2], freqs[-1])
-    order = (
-        observed_order(freqs[-3], freqs[-2], freqs[-1])
-        if len(counts) >= 3
-        else np.full(freqs.shape[1], np.nan)
-    )
-    return MeshConvergence(
-        n_elements=counts,
-        frequencies=freqs,
-        extrapolated=limit,
-        observed_order=order,
-        relative_error=np.abs(freqs[-1] - limit) / limit,
-    )
+    return MeshConvergence.from_meshes(counts, rows)

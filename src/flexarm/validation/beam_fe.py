@@ -420,6 +420,26 @@ class MeshConvergence:
     observed_order: FloatArray
     relative_error: FloatArray
 
+    @classmethod
+    def from_meshes(
+        cls, n_elements: tuple[int, ...], frequencies: Sequence[FloatArray]
+    ) -> MeshConvergence:
+        """Richardson limit and observed order of ``frequencies`` [rad/s] by mesh."""
+        freqs = np.vstack(frequencies)
+        limit = richardson_extrapolate(freqs[-2], freqs[-1])
+        order = (
+            observed_order(freqs[-3], freqs[-2], freqs[-1])
+            if len(n_elements) >= 3
+            else np.full(freqs.shape[1], np.nan)
+        )
+        return cls(
+            n_elements=n_elements,
+            frequencies=freqs,
+            extrapolated=limit,
+            observed_order=order,
+            relative_error=np.abs(freqs[-1] - limit) / limit,
+        )
+
 
 def link_frequencies_converged(
     length: float,
@@ -461,17 +481,4 @@ def link_frequencies_converged(
         )
         for n in counts
     ]
-    freqs = np.vstack(rows)
-    limit = richardson_extrapolate(freqs[-2], freqs[-1])
-    order = (
-        observed_order(freqs[-3], freqs[-2], freqs[-1])
-        if len(counts) >= 3
-        else np.full(freqs.shape[1], np.nan)
-    )
-    return MeshConvergence(
-        n_elements=counts,
-        frequencies=freqs,
-        extrapolated=limit,
-        observed_order=order,
-        relative_error=np.abs(freqs[-1] - limit) / limit,
-    )
+    return MeshConvergence.from_meshes(counts, rows)
