@@ -349,8 +349,8 @@ class Solution:
             w = csv.writer(fh)
             w.writerow(list(cols))
             if table is not None:
-                for row in table:
-                    w.writerow([f"{x:.10g}" for x in row])
+                row_format = ",".join(["%.10g"] * table.shape[1])  # = f"{x:.10g}"
+                fh.writelines(row_format % tuple(r) + "\r\n" for r in table.tolist())
         if sidecar:
             metadata_path(p).write_text(json.dumps(self.metadata(), indent=2) + "\n")
         return p
