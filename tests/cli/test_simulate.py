@@ -103,6 +103,8 @@ def test_torque_table_file(tmp_path):
         (["--duration", "1", "--damping", "viscous"], "damping"),
         (["--duration", "1", "--sample-rate", "0"], "--sample-rate"),
         (["--duration", "1", "--modes", "0"], "--modes"),
+        (["--duration", "1", "--out", "/nonexistent-dir/run.csv"], "--out"),
+        (["--duration", "1", "--plot", "/nonexistent-dir/run.png"], "--plot"),
     ],
 )
 def test_bad_input_exit_status_2(capsys, extra, field):

@@ -137,6 +137,13 @@ def run(args: argparse.Namespace) -> int:
     model = assemble_model(arm, damping=args.damping)
     q0, qd0 = paper_initial_state(model) if args.scenario == "paper" else (None, None)
     out = Path(args.out) if args.out else None
+    for flag, target in (("--out", out), ("--plot", args.plot)):
+        # fail before the run, not after it
+        if target is not None and not Path(target).resolve().parent.is_dir():
+            raise ParameterError(
+                f"`{flag}` must be in an existing directory; "
+                f"{Path(target).parent} does not exist"
+            )
     try:
         sol = simulate(
             model,
