@@ -17,6 +17,7 @@ import importlib
 import sys
 import traceback
 from collections.abc import Sequence
+from pathlib import Path
 
 from flexarm.exceptions import FlexarmError, ParameterError
 
@@ -129,9 +130,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     if debug:
         traceback.print_exception(err_, file=sys.stderr)
     if isinstance(err_, FileNotFoundError):
-        message = f"file not found: {err_.filename or _one_line(err_)}"
+        name = err_.filename or _one_line(err_)
+        where = Path(str(name)).parent
+        message = (
+            f"file not found: {name}"
+            if where.is_dir()
+            else f"file not found: {name} (no directory {where})"
+        )
     elif isinstance(err_, OSError) and err_.filename:
-        message = f"cannot read {err_.filename}: {err_.strerror or _one_line(err_)}"
+        reason = err_.strerror or _one_line(err_)
+        message = f"cannot read or write {err_.filename}: {reason}"
     else:
         message = _one_line(err_)
     print(f"flexarm: error: {message}", file=sys.stderr)
