@@ -381,17 +381,7 @@ def _count_small(
 ) -> int:  # pragma: no cover - compiled
     """Wittrick–Williams count for ``Omega < 1`` (Krylov–Duncan basis, ``F A^-1``)."""
     w4 = omega**4
-    f = np.empty(4)
-    for i in range(4):
-        term = 1.0
-        for m in range(2, i + 1):
-            term /= m
-        total = term
-        for k in range(1, _KRYLOV_TERMS):
-            nn = 4 * k + i
-            term *= w4 / ((nn - 3) * (nn - 2) * (nn - 1) * nn)
-            total += term
-        f[i] = total
+    f = _krylov_f(omega)
     # nodal displacements (v0, theta0, vL, thetaL) of the four functions, then invert
     a = np.zeros((4, 8))
     a[0, 0] = 1.0

@@ -24,6 +24,7 @@ import numpy as np
 import scipy.linalg
 
 from flexarm._typing import FloatArray
+from flexarm.description import _validate as v
 from flexarm.exceptions import ParameterError
 
 __all__ = [
@@ -50,40 +51,6 @@ def _positive(name: str, value: object) -> float:
         raise ParameterError(f"`{name}` must be a number > 0; got {value!r}") from err
     if not (0.0 < out < math.inf):
         raise ParameterError(f"`{name}` must be positive and finite (> 0); got {out:g}")
-    return out
-
-
-def _non_negative(name: str, value: object) -> float:
-    try:
-        out = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as err:
-        raise ParameterError(f"`{name}` must be a number >= 0; got {value!r}") from err
-    if not (0.0 <= out < math.inf):
-        raise ParameterError(f"`{name}` must be finite and >= 0; got {out:g}")
-    return out
-
-
-def _finite(name: str, value: object) -> float:
-    try:
-        out = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as err:
-        raise ParameterError(
-            f"`{name}` must be a finite number; got {value!r}"
-        ) from err
-    if not math.isfinite(out):
-        raise ParameterError(f"`{name}` must be finite; got {out:g}")
-    return out
-
-
-def _stiffness(name: str, value: object) -> float:
-    try:
-        out = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as err:
-        raise ParameterError(
-            f"`{name}` must be in [0, inf] N m/rad; got {value!r}"
-        ) from err
-    if not out >= 0.0:
-        raise ParameterError(f"`{name}` must be in [0, inf] N m/rad; got {out:g}")
     return out
 
 
@@ -276,10 +243,10 @@ def link_frequencies_fe(
     l = _positive("length", length)
     rho = _positive("linear_density", linear_density)
     ei = _positive("flexural_rigidity", flexural_rigidity)
-    sigma = _stiffness("stiffness", stiffness)
-    m_l = _non_negative("tip_mass", tip_mass)
-    j_l = _non_negative("tip_inertia", tip_inertia)
-    md = _finite("tip_coupling", tip_coupling)
+    sigma = v.stiffness("stiffness", stiffness)
+    m_l = v.non_negative("tip_mass", tip_mass)
+    j_l = v.non_negative("tip_inertia", tip_inertia)
+    md = v.finite("tip_coupling", tip_coupling)
     if md * md > m_l * j_l * (1.0 + 1e-12):
         raise ParameterError(
             "`tip_coupling` must satisfy tip_coupling^2 <= tip_mass * tip_inertia "
