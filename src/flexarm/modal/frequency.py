@@ -587,17 +587,7 @@ def _small_function(
     relative precision however small ``s`` is.
     """
     w4 = omega**4
-    f = np.empty(4)
-    for i in range(4):
-        term = 1.0
-        for m in range(2, i + 1):
-            term /= m
-        total = term
-        for k in range(1, _KRYLOV_TERMS):
-            nn = 4 * k + i
-            term *= w4 / ((nn - 3) * (nn - 2) * (nn - 1) * nn)
-            total += term
-        f[i] = total
+    f = _krylov_f(omega)
     f0, f1, f2, f3 = f[0], f[1], f[2], f[3]
     # weights of phi''(0) and -phi'(0): 1 / (1 + s) and s / (1 + s), divided by Omega^4
     if math.isinf(s):

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from flexarm._typing import ArrayLike, FloatArray
+from flexarm.description._validate import positive
 from flexarm.exceptions import ParameterError, SimulationError
 from flexarm.simulation.inputs import TorqueFunction, TorqueTable, as_torque
 from flexarm.simulation.integrate import (
@@ -100,16 +101,7 @@ def _initial(name: str, value: ArrayLike | None, n_q: int) -> FloatArray:
 def _output_times(
     duration: object, sample_rate: object, t_eval: ArrayLike | None
 ) -> FloatArray:
-    try:
-        T = float(duration)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as err:
-        raise ParameterError(
-            f"`duration` must be a number of seconds; got {duration!r}"
-        ) from err
-    if not (0.0 < T < math.inf):
-        raise ParameterError(
-            f"`duration` must be positive and finite (> 0 s); got {T:g}"
-        )
+    T = positive("duration", duration)  # [s]
     if t_eval is not None:
         te = np.array(t_eval, dtype=float).reshape(-1)
         if te.size == 0 or not np.all(np.isfinite(te)) or np.any(np.diff(te) <= 0):
@@ -117,16 +109,7 @@ def _output_times(
         if te[0] < 0.0 or te[-1] > T * (1 + 1e-12):
             raise ParameterError(f"`t_eval` must lie in [0, duration = {T:g}] s")
         return np.minimum(te, T)
-    try:
-        fs = float(sample_rate)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as err:
-        raise ParameterError(
-            f"`sample_rate` must be a number in Hz; got {sample_rate!r}"
-        ) from err
-    if not (0.0 < fs < math.inf):
-        raise ParameterError(
-            f"`sample_rate` must be positive and finite (> 0 Hz); got {fs:g}"
-        )
+    fs = positive("sample_rate", sample_rate)  # [Hz]
     n = math.floor(T * fs + 1e-9)
     te = np.arange(n + 1) / fs
     if te[-1] < T * (1 - 1e-12):
