@@ -152,6 +152,17 @@ def test_fit_sines_recovers_known_sinusoids(w, amps, phases):
         assert fit.phase_at(5.0) == pytest.approx(expected_phase, abs=1e-6)
 
 
+def test_fit_sines_close_pair_with_initial_frequencies():
+    # Source: a synthetic signal, 3.0 and 3.5 rad/s over 5 s (closer than two FFT
+    # bins): the fit itself recovers them exactly when started from omega0.
+    t = np.linspace(0.0, 5.0, 1501)
+    y = 0.3 + np.cos(3.0 * t + 0.3) + 0.7 * np.cos(3.5 * t - 1.0)
+    fit = fit_sines(t, y, 2, omega0=[2.9, 3.6])
+    order = np.argsort(fit.omega)
+    np.testing.assert_allclose(fit.omega[order], [3.0, 3.5], rtol=1e-8)
+    np.testing.assert_allclose(fit.amplitude[order], [1.0, 0.7], rtol=1e-7)
+
+
 def test_errors():
     model = arm_fe_model(table1(150.0), n_elements=2)
     with pytest.raises(ParameterError, match="`t`"):

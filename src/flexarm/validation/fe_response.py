@@ -308,6 +308,8 @@ def fit_sines(
     from ``omega0`` or from the largest peaks of a Hann-windowed, zero-padded FFT of
     the detrended signal. Frequencies are kept above 1.5 cycles per record (slower
     motion, e.g. a mechanism drifting, goes into the trend).
+    Without ``omega0``, components only a few cycles per record apart or near the
+    1.5-cycle floor may be mis-started by the FFT guess; pass ``omega0`` then.
 
     Parameters
     ----------
