@@ -9,7 +9,9 @@ import numpy as np
 
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm.description.arm import ArmDescription
+from flexarm.dynamics._consistent import ConsistentParams, consistent_params
 from flexarm.dynamics._kernels import KernelParams
+from flexarm.dynamics.kinematics import kinematics_flags
 from flexarm.dynamics.model import ArmModel
 from flexarm.exceptions import ModelError, ParameterError
 from flexarm.modal.link_modes import LinkModes
@@ -161,6 +163,7 @@ def assemble_model(
     damping: DampingSpec = "paper",
     theta_ref: ArrayLike | None = None,
     coupling: bool = True,
+    kinematics: str = "small-slope",
 ) -> ArmModel:
     """Assemble ``M(q), h(q, qd), g(q), K, D, Q`` of an n-link arm (MODEL.md §3–4).
 
@@ -179,6 +182,16 @@ def assemble_model(
         Reference configuration of the tip loads, passed to the modal analysis.
     coupling : bool, default True
         Keep the ``MD`` coupling term in the tip loads (modal analysis).
+    kinematics : str, default "small-slope"
+        ``"small-slope"``: MODEL.md §3 exactly (tip matrix ``E_k = I + y_k'(l_k) S``,
+        no foreshortening), kernels :mod:`flexarm.dynamics._kernels`.
+        ``"consistent"``: kinematics consistent to second order in the slopes,
+        ``E_k = R(y_k'(l_k))`` and inextensible axial foreshortening
+        ``p_i(x) = r_i + W_i [x - s_i(x), y_i(x)]^T``,
+        ``s_i = 1/2 delta_i^T G_i(x) delta_i``, ``G_i(x) = int_0^x phi' phi'^T``;
+        kernels :mod:`flexarm.dynamics._consistent`. ``"rotation"`` and
+        ``"foreshortening"`` apply one of the two corrections alone. ``K``, ``D``,
+        ``Q``, the inertias and ``M(0)`` are the same for all four.
 
     Returns
     -------
@@ -187,13 +200,15 @@ def assemble_model(
     Raises
     ------
     ParameterError
-        Bad ``damping``, or ``theta_ref``/``coupling`` given together with ``modes``.
+        Bad ``damping`` or ``kinematics``, or ``theta_ref``/``coupling`` given
+        together with ``modes``.
     ModelError
         ``modes`` that do not belong to the arm's links.
     """
     if not isinstance(arm, ArmDescription):
         raise ParameterError("`arm` must be an ArmDescription")
     kind, zeta = parse_damping(damping)
+    rotation, foreshortening = kinematics_flags(kinematics)
     if modes is None:
         from flexarm.modal.analysis import modal_analysis
 
@@ -214,11 +229,18 @@ def assemble_model(
     K = np.diag(np.concatenate([np.zeros(n), k_diag]))
     D = np.diag(np.concatenate([np.zeros(n), d_diag]))
     label = kind if kind != "modal" else f"modal:{zeta:g}"
+    base = _pack(arm, link_modes, k_diag, d_diag)
+    params: KernelParams | ConsistentParams = base
+    if kinematics != "small-slope":
+        params = consistent_params(
+            base, link_modes, rotation=rotation, foreshortening=foreshortening
+        )
     return ArmModel(
         arm=arm,
         modes=link_modes,
         stiffness_matrix=K,
         damping_matrix=D,
         damping=label,
-        kernel_params=_pack(arm, link_modes, k_diag, d_diag),
+        kernel_params=params,
+        kinematics=kinematics,
     )

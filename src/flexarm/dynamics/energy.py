@@ -42,7 +42,12 @@ def _angle_rates(
 
 
 def kinetic_energy(
-    q: ArrayLike, qd: ArrayLike, modes: Sequence[LinkModes], arm: ArmDescription
+    q: ArrayLike,
+    qd: ArrayLike,
+    modes: Sequence[LinkModes],
+    arm: ArmDescription,
+    *,
+    kinematics: str = "small-slope",
 ) -> float:
     """Kinetic energy ``T`` (18) [J] by Gauss–Legendre quadrature along each link.
 
@@ -54,15 +59,17 @@ def kinetic_energy(
         Assumed modes, base to tip.
     arm : ArmDescription
         Supplies hub, rotor and payload properties.
+    kinematics : str, default "small-slope"
+        Position kinematics, as in :func:`flexarm.dynamics.kinematics.frames`.
     """
     qv = np.asarray(q, dtype=float)
     qdv = np.asarray(qd, dtype=float)
     T = 0.0
     for i, lm in enumerate(modes):
         x, w = _nodes(lm)
-        v = point_velocities(i, x, qv, qdv, modes)
+        v = point_velocities(i, x, qv, qdv, modes, kinematics=kinematics)
         T += 0.5 * lm.linear_density * float(w @ np.sum(v * v, axis=1))
-    _, _, _, rd = frames(qv, modes, qdv)
+    _, _, _, rd = frames(qv, modes, qdv, kinematics=kinematics)
     for i, joint in enumerate(arm.joints):
         T += 0.5 * joint.hub_mass * float(rd[i] @ rd[i])
     phis, alphas, alpha_p = _angle_rates(qv, qdv, modes)
@@ -75,18 +82,25 @@ def kinetic_energy(
 
 
 def gravity_potential(
-    q: ArrayLike, modes: Sequence[LinkModes], arm: ArmDescription
+    q: ArrayLike,
+    modes: Sequence[LinkModes],
+    arm: ArmDescription,
+    *,
+    kinematics: str = "small-slope",
 ) -> float:
-    """Potential of all masses in gravity along -Y0 [J]; zero without gravity."""
+    """Potential of all masses in gravity along -Y0 [J]; zero without gravity.
+
+    ``kinematics`` as in :func:`flexarm.dynamics.kinematics.frames`.
+    """
     if arm.gravity == 0.0:
         return 0.0
     qv = np.asarray(q, dtype=float)
     height_mass = 0.0
     for i, lm in enumerate(modes):
         x, w = _nodes(lm)
-        p = point_positions(i, x, qv, modes)
+        p = point_positions(i, x, qv, modes, kinematics=kinematics)
         height_mass += lm.linear_density * float(w @ p[:, 1])
-    _, r, _, _ = frames(qv, modes)
+    _, r, _, _ = frames(qv, modes, kinematics=kinematics)
     for i, joint in enumerate(arm.joints):
         height_mass += joint.hub_mass * r[i, 1]
     height_mass += arm.payload.mass * r[-1, 1]
@@ -98,6 +112,8 @@ def potential_energy(
     modes: Sequence[LinkModes],
     arm: ArmDescription,
     stiffness: ArrayLike,
+    *,
+    kinematics: str = "small-slope",
 ) -> float:
     """Potential energy ``V = 1/2 q^T K q + V_gravity`` (19) [J].
 
@@ -111,7 +127,11 @@ def potential_energy(
         Supplies masses and gravity.
     stiffness : array_like, shape (n_q, n_q)
         ``K`` [N/m] (elastic and coupling-spring energy in the modal basis).
+    kinematics : str, default "small-slope"
+        Position kinematics of the gravity term (``K`` does not depend on it).
     """
     qv = np.asarray(q, dtype=float)
     K = np.asarray(stiffness, dtype=float)
-    return 0.5 * float(qv @ K @ qv) + gravity_potential(qv, modes, arm)
+    return 0.5 * float(qv @ K @ qv) + gravity_potential(
+        qv, modes, arm, kinematics=kinematics
+    )

@@ -6,6 +6,13 @@ complex-number formulation of :mod:`flexarm.dynamics._kernels`:
     W_1 = R(theta_1),  W_i = W_(i-1) E_(i-1) R(theta_i),  E_k = I + y'_k(l_k) S,
     r_1 = 0,           r_(i+1) = r_i + W_i [l_i, y_i(l_i)]^T,
     p_i(x) = r_i + W_i [x, y_i(x)]^T.
+
+Every function also takes the two second-order corrections of the option
+``kinematics`` of :func:`flexarm.dynamics.assemble_model` (both off by default:
+MODEL.md §3 exactly): ``rotation`` makes ``E_k = R(y'_k(l_k))``, and
+``foreshortening`` replaces ``x`` by ``x - s_i(x)`` in ``p_i(x)`` and ``r_(i+1)``,
+``s_i(x) = 1/2 delta_i^T G_i(x) delta_i``, ``G_i(x) = int_0^x phi_i' phi_i'^T``
+(docs/dynamics.md, "Consistent (second-order) kinematics").
 """
 
 from __future__ import annotations
@@ -15,25 +22,53 @@ from collections.abc import Sequence
 import numpy as np
 
 from flexarm._typing import ArrayLike, FloatArray
-from flexarm.modal.link_modes import LinkModes
+from flexarm.exceptions import ParameterError
+from flexarm.modal.link_modes import LinkModes, gauss_legendre_nodes
 
 __all__ = [
+    "KINEMATICS",
     "S",
     "frames",
     "joint_positions",
+    "kinematics_flags",
     "point_positions",
     "point_velocities",
     "rotation",
+    "slope_gram",
 ]
 
 #: The planar cross-product matrix ``S = [[0, -1], [1, 0]]``.
 S = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+#: Values of the ``kinematics`` option -> ``(rotation, foreshortening)``.
+KINEMATICS: dict[str, tuple[bool, bool]] = {
+    "small-slope": (False, False),
+    "consistent": (True, True),
+    "rotation": (True, False),
+    "foreshortening": (False, True),
+}
 
 
 def rotation(angle: float) -> FloatArray:
     """The planar rotation ``R(angle)``, shape (2, 2)."""
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[c, -s], [s, c]])
+
+
+def kinematics_flags(kinematics: object) -> tuple[bool, bool]:
+    """``(rotation, foreshortening)`` of a ``kinematics`` option value.
+
+    Raises
+    ------
+    ParameterError
+        If ``kinematics`` is not a key of :data:`KINEMATICS`.
+    """
+    if isinstance(kinematics, str) and kinematics in KINEMATICS:
+        return KINEMATICS[kinematics]
+    raise ParameterError(
+        f"`kinematics` must be one of {', '.join(map(repr, KINEMATICS))}; "
+        f"got {kinematics!r}"
+    )
 
 
 def _split(q: FloatArray, modes: Sequence[LinkModes]) -> list[FloatArray]:
@@ -46,8 +81,38 @@ def _split(q: FloatArray, modes: Sequence[LinkModes]) -> list[FloatArray]:
     return out
 
 
+def slope_gram(modes: LinkModes, x: ArrayLike) -> FloatArray:
+    """``G(x) = int_0^x phi' phi'^T dxi`` [1/m] at the points ``x``, shape (k, m, m).
+
+    Composite Gauss–Legendre rule on each ``[0, x]`` (as many panels as the link's
+    own rule, so at least as fine), exact to round-off for the mode products.
+    """
+    xs = np.atleast_1d(np.asarray(x, dtype=float))
+    m = modes.n_modes
+    if m == 0:
+        return np.zeros((xs.size, 0, 0))
+    omax = float(modes.beta_l.max())
+    u, w = gauss_legendre_nodes(1.0, omax)
+    pts = xs[:, None] * u[None, :]  # (k, K)
+    d = modes.shape(pts.ravel(), 1).reshape(m, xs.size, u.size)
+    return np.einsum("jab,kab,b->ajk", d, d, w) * xs[:, None, None]
+
+
+def _shortening(
+    lm: LinkModes, x: FloatArray, delta: FloatArray, rate: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """``s(x) = 1/2 delta^T G(x) delta`` [m] and its rate [m/s], shapes (len(x),)."""
+    G = slope_gram(lm, x)
+    Gd = G @ delta  # (k, m)
+    return 0.5 * Gd @ delta, Gd @ rate
+
+
 def frames(
-    q: ArrayLike, modes: Sequence[LinkModes], qd: ArrayLike | None = None
+    q: ArrayLike,
+    modes: Sequence[LinkModes],
+    qd: ArrayLike | None = None,
+    *,
+    kinematics: str = "small-slope",
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Link frames and joint positions, with their time derivatives.
 
@@ -59,6 +124,10 @@ def frames(
         The links' assumed modes, base to tip.
     qd : array_like, shape (n_q,), optional
         Rates [rad/s, m/s]; zero if omitted.
+    kinematics : str, default "small-slope"
+        A key of :data:`KINEMATICS`: ``"rotation"`` makes ``E_k = R(y'_k(l_k))``,
+        ``"foreshortening"`` puts the joints at the foreshortened tips
+        ``r_(i+1) = r_i + W_i [l_i - s_i(l_i), y_i(l_i)]^T``, ``"consistent"`` both.
 
     Returns
     -------
@@ -71,6 +140,7 @@ def frames(
     rd : ndarray, shape (n + 1, 2)
         ``dr_i/dt`` [m/s].
     """
+    rot, fs = kinematics_flags(kinematics)
     qv = np.asarray(q, dtype=float)
     qdv = np.zeros_like(qv) if qd is None else np.asarray(qd, dtype=float)
     n = len(modes)
@@ -90,22 +160,44 @@ def frames(
         L = lm.length
         y_l = lm.tip_value @ deltas[i]
         yd_l = lm.tip_value @ rates[i]
-        r[i + 1] = r[i] + W[i] @ np.array([L, y_l])
-        rd[i + 1] = rd[i] + Wd[i] @ np.array([L, y_l]) + W[i] @ np.array([0.0, yd_l])
+        if fs:
+            s_arr, sd_arr = _shortening(lm, np.array([L]), deltas[i], rates[i])
+            local = np.array([L - s_arr[0], y_l])
+            local_d = np.array([-sd_arr[0], yd_l])
+        else:
+            local = np.array([L, y_l])
+            local_d = np.array([0.0, yd_l])
+        r[i + 1] = r[i] + W[i] @ local
+        rd[i + 1] = rd[i] + Wd[i] @ local + W[i] @ local_d
         e = lm.tip_slope @ deltas[i]
         ed = lm.tip_slope @ rates[i]
-        E = np.eye(2) + e * S
-        prev, prev_d = W[i] @ E, Wd[i] @ E + W[i] @ (ed * S)
+        if rot:
+            E = rotation(float(e))
+            Ed = ed * S @ E
+        else:
+            E = np.eye(2) + e * S
+            Ed = ed * S
+        prev, prev_d = W[i] @ E, Wd[i] @ E + W[i] @ Ed
     return W, r, Wd, rd
 
 
-def joint_positions(q: ArrayLike, modes: Sequence[LinkModes]) -> FloatArray:
-    """Positions ``r_1 .. r_(n+1)`` [m], shape (n + 1, 2); the last row is the tip."""
-    return frames(q, modes)[1]
+def joint_positions(
+    q: ArrayLike, modes: Sequence[LinkModes], *, kinematics: str = "small-slope"
+) -> FloatArray:
+    """Positions ``r_1 .. r_(n+1)`` [m], shape (n + 1, 2); the last row is the tip.
+
+    ``kinematics`` as in :func:`frames`.
+    """
+    return frames(q, modes, kinematics=kinematics)[1]
 
 
 def point_positions(
-    link: int, x: ArrayLike, q: ArrayLike, modes: Sequence[LinkModes]
+    link: int,
+    x: ArrayLike,
+    q: ArrayLike,
+    modes: Sequence[LinkModes],
+    *,
+    kinematics: str = "small-slope",
 ) -> FloatArray:
     """Inertial positions ``p_i(x)`` [m] of points along one link, shape (len(x), 2).
 
@@ -119,13 +211,20 @@ def point_positions(
         Generalised coordinates [rad, m].
     modes : sequence of LinkModes
         The links' assumed modes.
+    kinematics : str, default "small-slope"
+        As in :func:`frames`; with foreshortening ``p_i(x) = r_i + W_i [x - s_i(x),
+        y_i(x)]^T``.
     """
     xs = np.atleast_1d(np.asarray(x, dtype=float))
     qv = np.asarray(q, dtype=float)
-    W, r, _, _ = frames(qv, modes)
+    W, r, _, _ = frames(qv, modes, kinematics=kinematics)
     delta = _split(qv, modes)[link]
     y = delta @ modes[link].shape(xs)
-    local = np.stack([xs, y])  # (2, k)
+    if kinematics_flags(kinematics)[1]:
+        s, _ = _shortening(modes[link], xs, delta, np.zeros_like(delta))
+        local = np.stack([xs - s, y])
+    else:
+        local = np.stack([xs, y])  # (2, k)
     return (r[link][:, None] + W[link] @ local).T
 
 
@@ -135,21 +234,28 @@ def point_velocities(
     q: ArrayLike,
     qd: ArrayLike,
     modes: Sequence[LinkModes],
+    *,
+    kinematics: str = "small-slope",
 ) -> FloatArray:
     """Inertial velocities ``dp_i(x)/dt`` [m/s] along one link, shape (len(x), 2).
 
-    Analytic: ``dp/dt = dr_i/dt + dW_i/dt [x, y]^T + W_i [0, dy/dt]^T``.
+    Analytic: ``dp/dt = dr_i/dt + dW_i/dt [x, y]^T + W_i [0, dy/dt]^T``; with
+    foreshortening ``x -> x - s(x)`` and ``0 -> -ds/dt``. ``kinematics`` as in
+    :func:`frames`.
     """
     xs = np.atleast_1d(np.asarray(x, dtype=float))
     qv = np.asarray(q, dtype=float)
     qdv = np.asarray(qd, dtype=float)
-    W, _, Wd, rd = frames(qv, modes, qdv)
+    W, _, Wd, rd = frames(qv, modes, qdv, kinematics=kinematics)
     phi = modes[link].shape(xs)
-    y = _split(qv, modes)[link] @ phi
-    yd = _split(qdv, modes)[link] @ phi
-    out = (
-        rd[link][:, None]
-        + Wd[link] @ np.stack([xs, y])
-        + W[link] @ np.stack([np.zeros_like(xs), yd])
-    )
+    delta = _split(qv, modes)[link]
+    rate = _split(qdv, modes)[link]
+    y = delta @ phi
+    yd = rate @ phi
+    if kinematics_flags(kinematics)[1]:
+        s, sd = _shortening(modes[link], xs, delta, rate)
+        local, local_d = np.stack([xs - s, y]), np.stack([-sd, yd])
+    else:
+        local, local_d = np.stack([xs, y]), np.stack([np.zeros_like(xs), yd])
+    out = rd[link][:, None] + Wd[link] @ local + W[link] @ local_d
     return out.T

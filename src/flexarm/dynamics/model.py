@@ -3,15 +3,16 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
+from types import ModuleType
 
 import numpy as np
 
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm.description.arm import ArmDescription
-from flexarm.dynamics import _kernels, energy, kinematics
-from flexarm.exceptions import ParameterError
+from flexarm.dynamics import _consistent, _kernels, energy, kinematics
+from flexarm.exceptions import ModelError, ParameterError
 from flexarm.modal.link_modes import LinkModes
 
 __all__ = ["ArmModel"]
@@ -37,8 +38,18 @@ class ArmModel:
         ``D`` [N s/m]: diagonal, zero on the joint rows.
     damping : str
         The damping rule used (``"paper"``, ``"none"`` or ``"modal:ZETA"``).
-    kernel_params : KernelParams
-        Packed parameters for :mod:`flexarm.dynamics._kernels`.
+    kernel_params : KernelParams or ConsistentParams
+        Packed parameters for :attr:`kernels`.
+    kinematics : str
+        ``"small-slope"`` (MODEL.md §3, the default), ``"consistent"`` (second order
+        in the slopes: ``E_k = R(y_k'(l_k))`` and axial foreshortening), or one
+        correction alone, ``"rotation"`` or ``"foreshortening"``.
+    kernels : module
+        The kernel module, set from :attr:`kinematics`:
+        :mod:`flexarm.dynamics._kernels` for ``"small-slope"``,
+        :mod:`flexarm.dynamics._consistent` otherwise. Its functions take
+        :attr:`kernel_params`, e.g.
+        ``model.kernels.forward_dynamics(q, qd, u, free, model.kernel_params)``.
     """
 
     arm: ArmDescription
@@ -46,7 +57,27 @@ class ArmModel:
     stiffness_matrix: FloatArray
     damping_matrix: FloatArray
     damping: str
-    kernel_params: _kernels.KernelParams
+    kernel_params: _kernels.KernelParams | _consistent.ConsistentParams
+    kinematics: str = "small-slope"
+    kernels: ModuleType = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        kinematics.kinematics_flags(self.kinematics)  # ParameterError if unknown
+        want = (
+            _kernels.KernelParams
+            if self.kinematics == "small-slope"
+            else _consistent.ConsistentParams
+        )
+        if type(self.kernel_params) is not want:
+            raise ModelError(
+                f"`kernel_params` must be a {want.__name__} for "
+                f"kinematics={self.kinematics!r}"
+            )
+        object.__setattr__(
+            self,
+            "kernels",
+            _kernels if self.kinematics == "small-slope" else _consistent,
+        )
 
     # ------------------------------------------------------------------ sizes
     @property
@@ -137,17 +168,17 @@ class ArmModel:
     # ------------------------------------------------------------- dynamics
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """``M(q)``, shape (n_q, n_q), symmetric positive definite (MODEL.md §4)."""
-        return _kernels.mass_matrix(self._vec("q", q), self.kernel_params)
+        return self.kernels.mass_matrix(self._vec("q", q), self.kernel_params)
 
     def coriolis_centrifugal(self, q: ArrayLike, qd: ArrayLike) -> FloatArray:
         """``h(q, qd) = dM/dt qd - 1/2 d(qd^T M qd)/dq``, shape (n_q,) [N m, N]."""
-        return _kernels.bias_forces(
+        return self.kernels.bias_forces(
             self._vec("q", q), self._vec("qd", qd), self.kernel_params
         )
 
     def gravity_terms(self, q: ArrayLike) -> FloatArray:
         """``g(q) = dV_g/dq``, shape (n_q,) [N m, N]; zero without gravity."""
-        return _kernels.gravity_forces(self._vec("q", q), self.kernel_params)
+        return self.kernels.gravity_forces(self._vec("q", q), self.kernel_params)
 
     def accelerations(
         self,
@@ -171,7 +202,7 @@ class ArmModel:
             row becomes a constraint). A held joint with ``sigma = 0`` stays free.
         """
         uv = np.zeros(self.n_links) if u is None else self._vec("u", u, self.n_links)
-        return _kernels.forward_dynamics(
+        return self.kernels.forward_dynamics(
             self._vec("q", q),
             self._vec("qd", qd),
             uv,
@@ -220,7 +251,7 @@ class ArmModel:
         uv = np.zeros(self.n_links) if u is None else self._vec("u", u, self.n_links)
         free = self.free_mask(held)
         qdd = self.accelerations(qv, qdv, uv, held)
-        M, h, g = _kernels.model_terms(qv, qdv, self.kernel_params)
+        M, h, g = self.kernels.model_terms(qv, qdv, self.kernel_params)
         lhs = M @ qdd + h + self.damping_matrix @ qdv + self.stiffness_matrix @ qv + g
         tau = lhs[: self.n_links] - uv
         tau[free[: self.n_links]] = 0.0
@@ -238,12 +269,16 @@ class ArmModel:
         L = self.modes[i].length
         if np.any(xs < 0.0) or np.any(xs > L * (1 + 1e-12)):
             raise ParameterError(f"`x` must lie in [0, {L:g}] m along link {i}")
-        out = kinematics.point_positions(i, xs, self._vec("q", q), self.modes)
+        out = kinematics.point_positions(
+            i, xs, self._vec("q", q), self.modes, kinematics=self.kinematics
+        )
         return out[0] if xs.ndim == 0 else out
 
     def joint_positions(self, q: ArrayLike) -> FloatArray:
         """``r_1 .. r_(n+1)`` [m], shape (n + 1, 2); ``r_(n+1)`` is the tip."""
-        return kinematics.joint_positions(self._vec("q", q), self.modes)
+        return kinematics.joint_positions(
+            self._vec("q", q), self.modes, kinematics=self.kinematics
+        )
 
     def tip_position(self, q: ArrayLike) -> FloatArray:
         """Tip position ``r_(n+1)`` [m], shape (2,)."""
@@ -285,13 +320,21 @@ class ArmModel:
         Independent of :meth:`mass_matrix`; equals ``1/2 qd^T M(q) qd``.
         """
         return energy.kinetic_energy(
-            self._vec("q", q), self._vec("qd", qd), self.modes, self.arm
+            self._vec("q", q),
+            self._vec("qd", qd),
+            self.modes,
+            self.arm,
+            kinematics=self.kinematics,
         )
 
     def potential_energy(self, q: ArrayLike) -> float:
         """Potential energy ``V = 1/2 q^T K q`` (+ gravity) (19) [J]."""
         return energy.potential_energy(
-            self._vec("q", q), self.modes, self.arm, self.stiffness_matrix
+            self._vec("q", q),
+            self.modes,
+            self.arm,
+            self.stiffness_matrix,
+            kinematics=self.kinematics,
         )
 
     def total_energy(self, q: ArrayLike, qd: ArrayLike) -> float:
