@@ -74,7 +74,7 @@ def test_constant_torque_angular_momentum_grows_linearly(undamped, kind):
     u1 = 0.05
     torque = f"constant:{u1},0" if kind == "table" else (lambda t, q, qd: [u1, 0.0])
     sol = simulate(undamped, 1.0, torque=torque, rtol=1e-10, atol=1e-12, sample_rate=20)
-    assert sol.method == ("dop853-numba" if kind == "table" else "scipy-DOP853")
+    assert sol.method == ("radau-numba" if kind == "table" else "scipy-Radau")
     p1 = np.array(
         [
             (undamped.mass_matrix(sol.q[:, k]) @ sol.qd[:, k])[0]
@@ -96,8 +96,10 @@ def test_compiled_and_scipy_integrators_agree_on_bang_bang():
 
     u = parse_torque_spec(spec, 2)
     ref = simulate(
-        law, 1.2, torque=lambda t, q, qd: u(t), rtol=1e-10, atol=1e-12, sample_rate=40
-    )
+        law, 1.2, torque=lambda t, q, qd: u(t), rtol=1e-10, atol=1e-12, sample_rate=40,
+        method="dop853",
+    )  # fmt: skip
+    assert table.method == "radau-numba"
     assert ref.method == "scipy-DOP853"
     # the callable's jumps are not stopped at; allow for SciPy's local errors there
     np.testing.assert_allclose(table.q, ref.q, atol=2e-7)
@@ -149,7 +151,7 @@ def test_overflowing_table_input_fails_in_the_compiled_integrator(undamped):
     # a ramp to 1e300 N m drives the rates past any physical value at once
     ramp = TorqueTable(times=[0.0, 1.0], values=[[0.0, 0.0], [1e300, 0.0]])
     sol = simulate(undamped, 1.0, torque=ramp, raise_on_failure=False)
-    assert sol.method == "dop853-numba"
+    assert sol.method == "radau-numba"
     assert not sol.success
     assert "diverged" in sol.message
     assert sol.t[-1] < 1.0

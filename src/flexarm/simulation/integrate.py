@@ -37,7 +37,7 @@ import types
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -49,8 +49,11 @@ __all__ = [
     "STATUS_MESSAGES",
     "IntegrationResult",
     "Integrator",
+    "RunSetup",
     "dop853_coefficients",
+    "finish_run",
     "make_integrator",
+    "prepare_run",
 ]
 
 #: Meaning of the integer status of a run.
@@ -115,8 +118,9 @@ def _rms(x):  # pragma: no cover - compiled
     return math.sqrt(s / x.shape[0])
 
 
-def _initial_step(t0, y0, f0, t_bound, rtol, atol, h_max, seg, data):
-    # Hairer's heuristic (select_initial_step of SciPy), error estimator order 7.
+def _initial_step(t0, y0, f0, t_bound, rtol, atol, h_max, seg, data, order):
+    # Hairer's heuristic (select_initial_step of SciPy) for an error estimator of
+    # the given order (7 for DOP853, 3 for Radau IIA).
     n = y0.shape[0]
     scale = atol + np.abs(y0) * rtol
     d0 = _rms(y0 / scale)
@@ -133,7 +137,7 @@ def _initial_step(t0, y0, f0, t_bound, rtol, atol, h_max, seg, data):
     if d1 <= 1e-15 and d2 <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
-        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1.0))
     return min(100.0 * h0, h1, t_bound - t0, h_max)
 
 
@@ -344,7 +348,7 @@ def _start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state):
     if first_step > 0.0:
         h = min(first_step, h_max)
     else:
-        h = _initial_step(t0, y, f, t_bound, rtol, atol, h_max, 0, data)
+        h = _initial_step(t0, y, f, t_bound, rtol, atol, h_max, 0, data, 7)
     state[0] = t0
     state[1] = h
     state[2] = 0.0
@@ -422,6 +426,94 @@ def _check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
     return r, a
 
 
+class RunSetup(NamedTuple):
+    """Checked arguments of a run (see :func:`prepare_run`)."""
+
+    t_eval: FloatArray
+    y: FloatArray
+    t0: float
+    t1: float
+    stops: FloatArray
+    rtol: float
+    atol: float
+    h_max: float
+    first_step: float
+
+
+def prepare_run(
+    t_eval: ArrayLike,
+    y0: ArrayLike,
+    t_span: tuple[float, float] | None,
+    stops: ArrayLike,
+    rtol: float,
+    atol: float,
+    max_step: float,
+    first_step: float | None,
+) -> RunSetup:
+    """Check and convert the arguments shared by the compiled integrators.
+
+    ``stops`` of the result ends with ``t1``; ``first_step`` is 0 for "choose".
+
+    Raises
+    ------
+    ParameterError
+        Any argument out of range, with a one-line message.
+    """
+    rtol, atol = _check_tolerances(rtol, atol)
+    te = np.ascontiguousarray(np.asarray(t_eval, dtype=np.float64).ravel())
+    y = np.array(y0, dtype=np.float64).ravel()
+    if te.size == 0:
+        raise ParameterError("`t_eval` must hold at least one time")
+    if not np.all(np.isfinite(te)) or np.any(np.diff(te) < 0):
+        raise ParameterError("`t_eval` must be finite and non-decreasing")
+    if not np.all(np.isfinite(y)):
+        raise ParameterError("`y0` must be finite")
+    t0, t1 = (float(te[0]), float(te[-1])) if t_span is None else map(float, t_span)
+    if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
+        raise ParameterError(
+            f"`t_span` must be finite with end > start; got ({t0:g}, {t1:g})"
+        )
+    if te[0] < t0 or te[-1] > t1:
+        raise ParameterError("`t_eval` must lie inside `t_span`")
+    st = np.asarray(stops, dtype=np.float64).ravel()
+    if st.size and (np.any(np.diff(st) <= 0) or st[0] <= t0 or st[-1] >= t1):
+        raise ParameterError(
+            "`stops` must be strictly increasing and strictly inside `t_span`"
+        )
+    stops_all = np.ascontiguousarray(np.append(st, t1))
+    h_max = float(max_step)
+    if not h_max > 0.0:
+        raise ParameterError(f"`max_step` must be > 0; got {h_max:g}")
+    fs = 0.0 if first_step is None else float(first_step)
+    if first_step is not None and not fs > 0.0:
+        raise ParameterError(f"`first_step` must be > 0; got {fs:g}")
+    return RunSetup(te, y, t0, t1, stops_all, rtol, atol, h_max, fs)
+
+
+def finish_run(
+    state: FloatArray, te: FloatArray, out: FloatArray, y: FloatArray
+) -> IntegrationResult:
+    """The :class:`IntegrationResult` of a compiled run from its state vector.
+
+    ``state[:8]`` = [t, h, i_next, seg, nfev, n_accepted, n_rejected, status].
+    """
+    status = int(state[7])
+    if status == 0 and int(state[2]) >= te.size:
+        status = 1
+    n_filled = int(state[2])
+    return IntegrationResult(
+        t=te[:n_filled].copy(),
+        y=out[:n_filled],
+        status=status,
+        message=STATUS_MESSAGES[status],
+        t_reached=float(state[0]),
+        y_reached=y.copy(),
+        nfev=int(state[4]),
+        n_accepted=int(state[5]),
+        n_rejected=int(state[6]),
+    )
+
+
 class Integrator:
     """The compiled DOP853 integrator for one right-hand side.
 
@@ -491,66 +583,38 @@ class Integrator:
         IntegrationResult
             Samples up to the point reached; check ``success``.
         """
-        rtol, atol = _check_tolerances(rtol, atol)
-        te = np.ascontiguousarray(np.asarray(t_eval, dtype=np.float64).ravel())
-        y = np.array(y0, dtype=np.float64).ravel()
-        if te.size == 0:
-            raise ParameterError("`t_eval` must hold at least one time")
-        if not np.all(np.isfinite(te)) or np.any(np.diff(te) < 0):
-            raise ParameterError("`t_eval` must be finite and non-decreasing")
-        if not np.all(np.isfinite(y)):
-            raise ParameterError("`y0` must be finite")
-        t0, t1 = (float(te[0]), float(te[-1])) if t_span is None else map(float, t_span)
-        if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
-            raise ParameterError(
-                f"`t_span` must be finite with end > start; got ({t0:g}, {t1:g})"
-            )
-        if te[0] < t0 or te[-1] > t1:
-            raise ParameterError("`t_eval` must lie inside `t_span`")
-        st = np.asarray(stops, dtype=np.float64).ravel()
-        if st.size and (np.any(np.diff(st) <= 0) or st[0] <= t0 or st[-1] >= t1):
-            raise ParameterError(
-                "`stops` must be strictly increasing and strictly inside `t_span`"
-            )
-        stops_all = np.ascontiguousarray(np.append(st, t1))
-        h_max = float(max_step)
-        if not h_max > 0.0:
-            raise ParameterError(f"`max_step` must be > 0; got {h_max:g}")
-        fs = 0.0 if first_step is None else float(first_step)
-        if first_step is not None and not fs > 0.0:
-            raise ParameterError(f"`first_step` must be > 0; got {fs:g}")
+        run = prepare_run(t_eval, y0, t_span, stops, rtol, atol, max_step, first_step)
+        y = run.y
+        te = run.t_eval
         n = y.size
         f = np.empty(n)
         state = np.zeros(8)
         out = np.full((te.size, n), np.nan)
         A, B, C, E3, E5, D = dop853_coefficients()
-        self._start(y, f, t0, t1, rtol, atol, h_max, fs, data, state)
+        self._start(
+            y,
+            f,
+            run.t0,
+            run.t1,
+            run.rtol,
+            run.atol,
+            run.h_max,
+            run.first_step,
+            data,
+            state,
+        )
         k = max(1, min(int(n_chunks), te.size))
         bounds = np.linspace(0, te.size, k + 1).round().astype(np.int64)[1:]
         for i_stop in bounds:
             self._chunk(
-                state, y, f, te, out, int(i_stop), stops_all, rtol, atol, h_max,
-                int(max_steps), float(y_limit), data, A, B, C, E3, E5, D,
+                state, y, f, te, out, int(i_stop), run.stops, run.rtol, run.atol,
+                run.h_max, int(max_steps), float(y_limit), data, A, B, C, E3, E5, D,
             )  # fmt: skip
             if callback is not None:
                 callback(float(state[0]))
             if state[7] < 0:
                 break
-        status = int(state[7])
-        if status == 0 and int(state[2]) >= te.size:
-            status = 1
-        n_filled = int(state[2])
-        return IntegrationResult(
-            t=te[:n_filled].copy(),
-            y=out[:n_filled],
-            status=status,
-            message=STATUS_MESSAGES[status],
-            t_reached=float(state[0]),
-            y_reached=y.copy(),
-            nfev=int(state[4]),
-            n_accepted=int(state[5]),
-            n_rejected=int(state[6]),
-        )
+        return finish_run(state, te, out, y)
 
 
 _NAMESPACE = globals()

@@ -1,10 +1,11 @@
 """``simulate``: time response of an assembled arm model (MODEL.md §4–5).
 
-Built-in (piecewise-linear) torques run in the compiled DOP853 integrator
-(:mod:`flexarm.simulation.integrate`) around the numba kernel
-``flexarm.dynamics._kernels.forward_dynamics``, with the torque evaluated inside the
-kernel; a Python callable ``u(t, q, qd)`` falls back to SciPy's DOP853 stepping the
-same jitted kernel.
+Built-in (piecewise-linear) torques run in a compiled integrator around the numba
+kernel ``flexarm.dynamics._kernels.forward_dynamics``, with the torque evaluated
+inside the kernel: the implicit Radau IIA method (:mod:`flexarm.simulation.radau`,
+the default, for the stiffness that the high assumed modes bring) or the explicit
+DOP853 (:mod:`flexarm.simulation.integrate`). A Python callable ``u(t, q, qd)``
+falls back to SciPy's ``Radau`` or ``DOP853`` stepping the same jitted kernel.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ __all__ = [
     "DEFAULT_ATOL",
     "DEFAULT_RTOL",
     "DEFAULT_SAMPLE_RATE",
+    "METHODS",
     "arm_integrator",
     "simulate",
 ]
@@ -42,20 +44,33 @@ DEFAULT_RTOL = 1e-8
 DEFAULT_ATOL = 1e-10
 #: Default output samples per second [Hz].
 DEFAULT_SAMPLE_RATE = 500.0
+#: Integration methods of :func:`simulate` ("auto" = "radau").
+METHODS = ("auto", "radau", "dop853")
 #: A run whose coordinates or rates exceed this (SI: rad, m, rad/s, m/s) has diverged.
 DIVERGENCE_LIMIT = 1e8
 
 
-def arm_integrator() -> Any:
-    """The compiled, disk-cached DOP853 integrator of the arm equations."""
+def arm_integrator(method: str = "dop853") -> Any:
+    """The compiled, disk-cached integrator ("dop853" or "radau") of the arm."""
     from flexarm.dynamics import _kernels
     from flexarm.simulation import _arm_rhs
 
-    return make_integrator(
-        _arm_rhs.compiled()["arm_rhs"],
-        cache=True,
-        depends=(_kernels.__file__, _arm_rhs.__file__),
-    )
+    rhs = _arm_rhs.compiled()["arm_rhs"]
+    deps = (_kernels.__file__, _arm_rhs.__file__)
+    if method == "radau":
+        from flexarm.simulation.radau import make_radau
+
+        return make_radau(rhs, cache=True, depends=deps)
+    return make_integrator(rhs, cache=True, depends=deps)
+
+
+def _method(method: object) -> str:
+    key = str(method).strip().lower() if isinstance(method, str) else None
+    if key not in METHODS:
+        raise ParameterError(
+            f"`method` must be one of {', '.join(METHODS)}; got {method!r}"
+        )
+    return "radau" if key == "auto" else key
 
 
 def _held_flags(shafts: object, n: int) -> tuple[bool, ...]:
@@ -130,6 +145,7 @@ def simulate(
     rtol: float = DEFAULT_RTOL,
     atol: float = DEFAULT_ATOL,
     max_step: float = math.inf,
+    method: str = "auto",
     scenario: str | None = None,
     progress: bool | Callable[[float], None] = False,
     n_chunks: int | None = None,
@@ -166,6 +182,12 @@ def simulate(
         RMS norm over the state (rad, m, rad/s, m/s).
     max_step : float
         Largest step [s].
+    method : "auto", "radau" or "dop853"
+        Integrator. ``"radau"`` (= ``"auto"``): implicit Radau IIA of order 5,
+        L-stable, so the step follows the motion present rather than the highest
+        assumed mode; much faster for stiff arms (many modes, free shafts).
+        ``"dop853"``: explicit Runge-Kutta 8(5,3) (Hairer), the reference for
+        non-stiff runs. Both control the same local error (``rtol``, ``atol``).
     scenario : str, optional
         Name of the initial condition for reports (default ``"rest"`` or ``"custom"``).
     progress : bool or callable
@@ -202,6 +224,7 @@ def simulate(
         )
     te = _output_times(duration, sample_rate, t_eval)
     T = float(duration)
+    kind = _method(method)
     n, N = model.n_links, model.n_q
     held = _held_flags(shafts, n)
     free = np.ascontiguousarray(model.free_mask(held))
@@ -233,12 +256,15 @@ def simulate(
     try:
         if isinstance(u_in, TorqueTable):
             res = _run_compiled(
-                model, u_in, free, te, T, y0, rtol, atol, max_step, chunks, report
-            )
-            method = "dop853-numba"
+                model, u_in, free, te, T, y0, rtol, atol, max_step, chunks, report,
+                kind,
+            )  # fmt: skip
+            used = f"{kind}-numba"
         else:
-            res = _run_scipy(model, u_in, free, te, T, y0, rtol, atol, max_step, report)
-            method = "scipy-DOP853"
+            res = _run_scipy(
+                model, u_in, free, te, T, y0, rtol, atol, max_step, report, kind
+            )
+            used = f"scipy-{'Radau' if kind == 'radau' else 'DOP853'}"
     finally:
         if bar is not None:
             bar.close()
@@ -265,7 +291,7 @@ def simulate(
         scenario=scenario,
         rtol=float(rtol),
         atol=float(atol),
-        method=method,
+        method=used,
         status=res.status,
         message=res.message,
         nfev=res.nfev,
@@ -300,10 +326,11 @@ def _run_compiled(
     max_step: float,
     chunks: int,
     report: Callable[[float], None] | None,
+    kind: str,
 ) -> IntegrationResult:
     stops, start, value, slope = u_in.segments(0.0, T)
     data = (model.kernel_params, free, start, value, slope)
-    return arm_integrator().run(
+    return arm_integrator(kind).run(
         te,
         y0,
         data=data,
@@ -329,8 +356,9 @@ def _run_scipy(
     atol: float,
     max_step: float,
     report: Callable[[float], None] | None,
+    kind: str,
 ) -> IntegrationResult:
-    from scipy.integrate import DOP853
+    from scipy.integrate import DOP853, Radau
 
     from flexarm.dynamics._kernels import forward_dynamics
 
@@ -347,7 +375,8 @@ def _run_scipy(
     i = 0
     n_steps = 0
     status, message = 1, "the end of the time span was reached"
-    solver = DOP853(fun, 0.0, y0, T, rtol=rtol, atol=atol, max_step=max_step)
+    solver_class = Radau if kind == "radau" else DOP853
+    solver = solver_class(fun, 0.0, y0, T, rtol=rtol, atol=atol, max_step=max_step)
     while i < te.size and te[i] <= 0.0:
         out[i] = y0
         i += 1

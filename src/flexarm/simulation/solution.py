@@ -86,7 +86,8 @@ class Solution:
     rtol, atol : float
         Tolerances of the integrator.
     method : str
-        Integrator used (``"dop853-numba"`` or ``"scipy-DOP853"``).
+        Integrator used: ``"radau-numba"``, ``"dop853-numba"``, ``"scipy-Radau"`` or
+        ``"scipy-DOP853"``.
     status : int
         1 = success, negative = failure (see ``message``).
     message : str
@@ -108,7 +109,7 @@ class Solution:
     scenario: str = "custom"
     rtol: float = math.nan
     atol: float = math.nan
-    method: str = "dop853-numba"
+    method: str = "radau-numba"
     status: int = 1
     message: str = ""
     nfev: int = 0
