@@ -26,21 +26,38 @@ def undamped():
     return assemble_model(tekweme_two_link(stiffness=150.0), damping="none")
 
 
-@pytest.mark.parametrize("shafts", ["held", "free"])
-def test_energy_is_conserved_without_input_and_damping(undamped, shafts):
+@pytest.mark.parametrize(
+    ("shafts", "method"), [("held", "radau"), ("free", "radau"), ("free", "dop853")]
+)
+def test_energy_is_conserved_without_input_and_damping(undamped, shafts, method):
     # MODEL.md §4: with u = 0 and D = 0, T + V is constant (held shafts do no work)
     q0, qd0 = paper_initial_state(undamped)
     sol = simulate(
         undamped, 20.0, q0=q0, qd0=qd0, shafts=shafts, rtol=1e-11, atol=1e-13,
-        sample_rate=50.0,
+        sample_rate=50.0, method=method,
     )  # fmt: skip
     assert sol.success
+    assert sol.method == f"{method}-numba"
     e = sol.energy
     # the released static deflection stores V0 = 1/2 q0^T K q0 and no kinetic energy
     assert e[0] == pytest.approx(0.5 * q0 @ undamped.stiffness_matrix @ q0, rel=1e-14)
     assert np.max(np.abs(e - e[0])) / e[0] < 1e-7
     # energy really moves between T and V: the test is not trivially satisfied
     assert sol.kinetic_energy.max() > 0.3 * e[0]
+
+
+@pytest.mark.parametrize("shafts", ["held", "free"])
+def test_radau_and_dop853_agree_on_the_papers_scenario(shafts):
+    # two independent integrators (implicit Radau IIA, explicit DOP853) of the same
+    # model: their samples agree to the size of the tolerances
+    model = assemble_model(tekweme_two_link(stiffness=300.0), damping="paper")
+    q0, qd0 = paper_initial_state(model)
+    kw = {"q0": q0, "qd0": qd0, "shafts": shafts, "rtol": 1e-10, "atol": 1e-12}
+    rad = simulate(model, 1.0, method="auto", **kw)
+    dop = simulate(model, 1.0, method="dop853", **kw)
+    assert rad.method == "radau-numba"
+    np.testing.assert_allclose(rad.q, dop.q, atol=1e-9)
+    np.testing.assert_allclose(rad.qd, dop.qd, atol=1e-7)
 
 
 def test_held_shafts_stay_put_and_free_shafts_move(undamped):
@@ -172,6 +189,7 @@ def test_overflowing_table_input_fails_in_the_compiled_integrator(undamped):
         ({"shafts": "locked"}, "shafts"),
         ({"sample_rate": 0.0}, "sample_rate"),
         ({"rtol": 0.0}, "rtol"),
+        ({"method": "euler"}, "method"),
         ({"shafts": "held", "torque": "constant:0.1,0"}, "torque"),
         ({"shafts": "held", "qd0": [1.0, 0, 0, 0, 0, 0]}, "qd0"),
     ],

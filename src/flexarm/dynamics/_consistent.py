@@ -87,6 +87,13 @@ class ConsistentParams(NamedTuple):
         ``phi_ij(l_i)`` [-], ``phi_ij'(l_i)``, ``phi_ij'(0)`` [1/m].
     tip_gram : ndarray, shape (n, mmax, mmax)
         ``G_i(l_i) = int_0^l_i phi_i' phi_i'^T dx`` [1/m].
+    link_moments : ndarray, shape (n, 3)
+        ``int rho dx`` [kg], ``int rho x dx`` [kg m], ``int rho x^2 dx`` [kg m^2].
+    int_rho_phi, int_rho_x_phi : ndarray, shape (n, mmax)
+        ``int rho phi_ij dx`` [kg], ``int rho x phi_ij dx`` [kg m].
+    int_rho_phi_phi : ndarray, shape (n, mmax, mmax)
+        ``int rho phi_ij phi_ik dx`` [kg]. These link integrals are node sums (the
+        quadrature of the nodes below), not the modal integrals of ``LinkModes``.
     node_start : ndarray of int64, shape (n + 1,)
         Nodes of link i are ``node_start[i]:node_start[i + 1]``.
     node_x, node_weight : ndarray, shape (n_nodes,)
@@ -117,6 +124,10 @@ class ConsistentParams(NamedTuple):
     tip_slope: FloatArray
     base_slope: FloatArray
     tip_gram: FloatArray
+    link_moments: FloatArray
+    int_rho_phi: FloatArray
+    int_rho_x_phi: FloatArray
+    int_rho_phi_phi: FloatArray
     node_start: np.ndarray
     node_x: FloatArray
     node_weight: FloatArray
@@ -150,6 +161,10 @@ def consistent_params(
     n = base.lengths.shape[0]
     mmax = base.tip_value.shape[1]
     xs, ws, phis, grams, tips, start = [], [], [], [], [], [0]
+    moments = np.zeros((n, 3))
+    i_phi = np.zeros((n, mmax))
+    i_xphi = np.zeros((n, mmax))
+    i_phiphi = np.zeros((n, mmax, mmax))
     for i, lm in enumerate(modes):
         m = lm.n_modes
         omax = float(lm.beta_l.max()) if m else 1.0
@@ -161,8 +176,13 @@ def consistent_params(
             ph[:, :m] = lm.shape(x).T
             gr[:, :m, :m] = slope_gram(lm, x)
             tg[:m, :m] = slope_gram(lm, np.array([lm.length]))[0]
+        rw = base.linear_density[i] * w  # rho w_g [kg]
+        moments[i] = (rw.sum(), rw @ x, rw @ x**2)
+        i_phi[i] = rw @ ph
+        i_xphi[i] = (rw * x) @ ph
+        i_phiphi[i] = np.einsum("g,gj,gk->jk", rw, ph, ph)
         xs.append(x)
-        ws.append(base.linear_density[i] * w)
+        ws.append(rw)
         phis.append(ph)
         grams.append(gr)
         tips.append(tg)
@@ -182,6 +202,10 @@ def consistent_params(
         tip_slope=base.tip_slope,
         base_slope=base.base_slope,
         tip_gram=np.array(tips).reshape(n, mmax, mmax),
+        link_moments=moments,
+        int_rho_phi=i_phi,
+        int_rho_x_phi=i_xphi,
+        int_rho_phi_phi=i_phiphi,
         node_start=np.array(start, dtype=np.int64),
         node_x=np.concatenate(xs) if xs else np.zeros(0),
         node_weight=np.concatenate(ws) if ws else np.zeros(0),
@@ -194,43 +218,15 @@ def consistent_params(
     )
 
 
-@numba.njit(cache=True)
-def _local(x, phi, G, q, qd, off, m, fs, gd, gdd, want_h):
-    """``z``, ``zdot``, ``zddot|_(qdd=0)`` of one point; ``gd = G delta``, ``gdd``.
-
-    ``z = x - s + i y`` with ``s = 1/2 delta^T G delta`` (``fs``), ``y = phi delta``.
-    """
-    y = 0.0
-    yd = 0.0
-    for j in range(m):
-        y += phi[j] * q[off + j]
-        yd += phi[j] * qd[off + j]
-    s = 0.0
-    sd = 0.0
-    sdd = 0.0
-    if fs:
-        for j in range(m):
-            a = 0.0
-            b = 0.0
-            for k in range(m):
-                a += G[j, k] * q[off + k]
-                b += G[j, k] * qd[off + k]
-            gd[j] = a
-            gdd[j] = b
-            s += 0.5 * q[off + j] * a
-            if want_h:
-                sd += qd[off + j] * a
-                sdd += qd[off + j] * b
-    else:
-        for j in range(m):
-            gd[j] = 0.0
-            gdd[j] = 0.0
-    return complex(x - s, y), complex(-sd, yd), complex(-sdd, 0.0)
-
-
 @numba.njit(cache=True, fastmath={"reassoc", "contract"})
 def _assemble(q, qd, p, M, h, g, want_h):
-    """Fill ``M`` (N, N), ``h`` (N,) and ``g`` (N,) in place (zeroed by the caller)."""
+    """Fill ``M`` (N, N), ``h`` (N,) and ``g`` (N,) in place (zeroed by the caller).
+
+    Per link, the integrals over the link of the module docstring: in closed form
+    from the link moments when there is no foreshortening (``z`` is then linear in
+    ``delta``), else as sums over the link's nodes; the payload (a point mass at
+    ``x = l_n``) is added from the tip values that the recursion needs anyway.
+    """
     n = p.lengths.shape[0]
     N = q.shape[0]
     mmax = p.tip_value.shape[1]
@@ -245,9 +241,8 @@ def _assemble(q, qd, p, M, h, g, want_h):
     f = np.zeros(mmax, np.complex128)  # int dz_j
     gam = np.zeros(mmax, np.complex128)  # int conj(z) dz_j
     Zj = np.zeros(mmax, np.complex128)  # int conj(dz_j) zeta
-    dz = np.zeros(mmax, np.complex128)
-    gd = np.zeros(mmax)
-    gdd = np.zeros(mmax)
+    dzl = np.zeros(mmax, np.complex128)  # dz_j at the tip
+    gv = np.zeros(mmax)  # G(x) delta at a node
     Gq = np.zeros((mmax, mmax))  # int Re(conj(dz_j) dz_k)
     ar = 0j  # bias acceleration of r_i (qdd = 0)
     theta_sum = 0.0
@@ -264,6 +259,7 @@ def _assemble(q, qd, p, M, h, g, want_h):
         gphi[i] += 1.0
         W = complex(np.cos(theta_sum), np.sin(theta_sum)) * prod_e
         b = W * (om * om + extra)
+        om2 = 2.0 * om
         # dense columns of link i: theta_1..theta_i, delta_1..delta_(i-1), sorted
         n_dense = 0
         for c in range(i + 1):
@@ -274,68 +270,113 @@ def _assemble(q, qd, p, M, h, g, want_h):
             n_dense += 1
         for a in range(n_dense):
             B[cols[a]] = W * Lg[cols[a]]
-        # node sums: link nodes, then the payload on the last link
-        m0 = p.hub_mass[i]
-        c1 = 0j
-        c2 = 0.0
-        Z0 = 0j
-        Z1 = 0j
+        # tip of the link: z(l), dz_j(l), zeta(l) = 2 om zdot(l) + zddot(l)
+        L = p.lengths[i]
+        yl = 0.0
+        ydl = 0.0
+        sl = 0.0
+        sdl = 0.0
+        sddl = 0.0
         for j in range(m):
-            f[j] = 0j
-            gam[j] = 0j
-            Zj[j] = 0j
-            for k in range(m):
-                Gq[j, k] = 0.0
-        n_end = p.node_start[i + 1]
-        has_payload = i == n - 1 and p.payload_mass != 0.0
-        for gi in range(p.node_start[i], n_end + (1 if has_payload else 0)):
-            if gi < n_end:
-                w = p.node_weight[gi]
-                z, zd, zdd = _local(
-                    p.node_x[gi],
-                    p.node_phi[gi],
-                    p.node_gram[gi],
-                    q,
-                    qd,
-                    off,
-                    m,
-                    fs,
-                    gd,
-                    gdd,
-                    want_h,
-                )
-                phi = p.node_phi[gi]
-            else:
-                w = p.payload_mass
-                z, zd, zdd = _local(
-                    p.lengths[i],
-                    p.tip_value[i],
-                    p.tip_gram[i],
-                    q,
-                    qd,
-                    off,
-                    m,
-                    fs,
-                    gd,
-                    gdd,
-                    want_h,
-                )
-                phi = p.tip_value[i]
-            m0 += w
-            c1 += w * z
-            c2 += w * (z.real * z.real + z.imag * z.imag)
+            gj = 0.0
+            gdj = 0.0
+            if fs:
+                for k in range(m):
+                    gj += p.tip_gram[i, j, k] * q[off + k]
+                    gdj += p.tip_gram[i, j, k] * qd[off + k]
+            yl += p.tip_value[i, j] * q[off + j]
+            ydl += p.tip_value[i, j] * qd[off + j]
+            sl += q[off + j] * gj
+            sdl += qd[off + j] * gj
+            sddl += qd[off + j] * gdj
+            dzl[j] = complex(-gj, p.tip_value[i, j])
+        zl = complex(L - 0.5 * sl, yl)
+        zetal = om2 * complex(-sdl, ydl) - sddl
+        # link integrals (rho dx) plus the hub mass at r_i (z = 0, dz = 0 there)
+        m0 = p.hub_mass[i] + p.link_moments[i, 0]
+        if not fs:  # z = x + i y: closed forms from the moments
+            c1 = complex(p.link_moments[i, 1], 0.0)
+            c2 = p.link_moments[i, 2]
+            Z0 = 0j
+            Z1 = 0j
             for j in range(m):
-                dz[j] = complex(-gd[j], phi[j])
-                f[j] += w * dz[j]
-                gam[j] += w * (z.conjugate() * dz[j])
-                for k in range(j, m):
-                    Gq[j, k] += w * (phi[j] * phi[k] + gd[j] * gd[k])
-            if want_h:
-                zeta = 2.0 * om * zd + zdd
-                Z0 += w * zeta
-                Z1 += w * (z.conjugate() * zeta)
+                dj = q[off + j]
+                ddj = qd[off + j]
+                c1 += 1j * p.int_rho_phi[i, j] * dj
+                phd = 0.0  # (Phi delta)_j
+                phdd = 0.0  # (Phi delta_dot)_j
+                for k in range(m):
+                    Gq[j, k] = p.int_rho_phi_phi[i, j, k]
+                    phd += p.int_rho_phi_phi[i, j, k] * q[off + k]
+                    phdd += p.int_rho_phi_phi[i, j, k] * qd[off + k]
+                c2 += dj * phd
+                f[j] = complex(0.0, p.int_rho_phi[i, j])
+                gam[j] = complex(phd, p.int_rho_x_phi[i, j])
+                Z0 += om2 * complex(0.0, p.int_rho_phi[i, j] * ddj)
+                Z1 += om2 * complex(dj * phdd, p.int_rho_x_phi[i, j] * ddj)
+                Zj[j] = om2 * phdd
+        else:  # node sums
+            c1 = 0j
+            c2 = 0.0
+            Z0 = 0j
+            Z1 = 0j
+            for j in range(m):
+                f[j] = 0j
+                gam[j] = 0j
+                Zj[j] = 0j
+                for k in range(m):
+                    Gq[j, k] = 0.0
+            for gi in range(p.node_start[i], p.node_start[i + 1]):
+                w = p.node_weight[gi]
+                y = 0.0
+                yd = 0.0
+                s = 0.0
+                sd = 0.0
+                sdd = 0.0
                 for j in range(m):
-                    Zj[j] += w * (dz[j].conjugate() * zeta)
+                    gj = 0.0
+                    gdj = 0.0
+                    for k in range(m):
+                        gjk = p.node_gram[gi, j, k]
+                        gj += gjk * q[off + k]
+                        gdj += gjk * qd[off + k]
+                    gv[j] = gj
+                    ph = p.node_phi[gi, j]
+                    y += ph * q[off + j]
+                    yd += ph * qd[off + j]
+                    s += q[off + j] * gj
+                    sd += qd[off + j] * gj
+                    sdd += qd[off + j] * gdj
+                zr = p.node_x[gi] - 0.5 * s
+                wz = w * complex(zr, -y)  # w conj(z)
+                c1 += w * complex(zr, y)
+                c2 += w * (zr * zr + y * y)
+                zeta = om2 * complex(-sd, yd) - sdd
+                if want_h:
+                    Z0 += w * zeta
+                    Z1 += wz * zeta
+                for j in range(m):
+                    ph = p.node_phi[gi, j]
+                    dzj = complex(-gv[j], ph)
+                    f[j] += w * dzj
+                    gam[j] += wz * dzj
+                    if want_h:
+                        Zj[j] += w * complex(-gv[j], -ph) * zeta
+                    for k in range(j, m):
+                        Gq[j, k] += w * (ph * p.node_phi[gi, k] + gv[j] * gv[k])
+        if i == n - 1 and p.payload_mass != 0.0:  # payload at r_(n+1) = p_n(l_n)
+            mp = p.payload_mass
+            m0 += mp
+            c1 += mp * zl
+            c2 += mp * (zl.real * zl.real + zl.imag * zl.imag)
+            Z0 += mp * zetal
+            Z1 += mp * zl.conjugate() * zetal
+            for j in range(m):
+                f[j] += mp * dzl[j]
+                gam[j] += mp * zl.conjugate() * dzl[j]
+                Zj[j] += mp * dzl[j].conjugate() * zetal
+                for k in range(j, m):
+                    Gq[j, k] += mp * (dzl[j].conjugate() * dzl[k]).real
         # dense block:
         # Re(conj(A_a) (m0 A_b + c1 B_b) + conj(B_a) (conj(c1) A_b + c2 B_b))
         jh = p.hub_inertia[i]
@@ -388,26 +429,13 @@ def _assemble(q, qd, p, M, h, g, want_h):
             for j in range(m):
                 g[off + j] += grav * (W * f[j]).imag
         # frame of link i+1: r_(i+1) = p_i(l_i)
-        zl, zdl, zddl = _local(
-            p.lengths[i],
-            p.tip_value[i],
-            p.tip_gram[i],
-            q,
-            qd,
-            off,
-            m,
-            fs,
-            gd,
-            gdd,
-            want_h,
-        )
         for a in range(n_dense):
             ca = cols[a]
             A[ca] += zl * B[ca]
         for j in range(m):
-            A[off + j] = W * complex(-gd[j], p.tip_value[i, j])
+            A[off + j] = W * dzl[j]
         if want_h:
-            ar = ar + b * zl + W * (2.0 * om * zdl + zddl)
+            ar = ar + b * zl + W * zetal
         e = 0.0
         ed = 0.0
         for j in range(m):

@@ -1,4 +1,4 @@
-"""Time simulation: compiled DOP853 integration, torque inputs, results, scenarios."""
+"""Time simulation: compiled Radau IIA and DOP853 integrators, inputs, results."""
 
 from __future__ import annotations
 

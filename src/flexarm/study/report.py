@@ -120,7 +120,7 @@ def _method(res: StudyResult) -> list[str]:
         "* Mode shapes: normalised by (16), signed with a positive tip value.",
         "* Released arm (Figs 7-8): the assembled nonlinear model (21), "
         "M(q) qdd + h(q, qd) + D qd + K q = Q u, with "
-        f"{res.arm.links[0].modes} assumed modes per link, integrated by DOP853 for "
+        f"{res.arm.links[0].modes} assumed modes per link, integrated by Radau IIA (order 5) for "
         f"{res.duration:g} s (local error tolerances rtol = {DEFAULT_RTOL:g}, "
         f"atol = {DEFAULT_ATOL:g}). Damping: **{res.damping}**"
         + (

@@ -295,6 +295,103 @@ def _fft_peaks(t: FloatArray, y: FloatArray, count: int, w_min: float) -> FloatA
     return np.asarray(freqs[idx], dtype=float)
 
 
+_PENCIL_ROWS_MAX = 2048  # Hankel rows (window length) of the subspace estimate
+_PENCIL_COLS_MAX = 128  # Hankel columns kept (evenly spread over the record)
+
+
+def _pencil_poles(
+    t: FloatArray, y: FloatArray, count: int, w_min: float
+) -> tuple[FloatArray, FloatArray]:
+    """Subspace (ESPRIT) estimate of the strongest oscillatory poles of a signal.
+
+    Model: ``y_n = c0 + c1 n + c2 n^2 + sum_m b_m z_m^n`` at uniform samples
+    ``t_n = t_0 + n dt``. The columns of the Hankel matrix ``H[i, j] = y[i + j]``
+    (``L`` rows) lie in the span of the polynomial vectors ``(i^d)``, ``d <= 2``,
+    and the Vandermonde vectors ``(z_m^i)``; both families are invariant under the
+    one-sample shift. With ``Q`` an orthonormal basis of the polynomial part and
+    ``W`` the leading left singular vectors of ``H`` with ``Q`` projected out, the
+    basis ``B = [Q, W]`` satisfies ``B[1:] = B[:-1] Phi`` (rotational invariance),
+    where ``Phi`` is block upper-triangular because the polynomials map onto
+    themselves. The eigenvalues of its lower-right block are the poles ``z_m``,
+    exact for an exact signal, and free of the (defective) triple pole ``z = 1``
+    of the trend. A real signal gives a real ``Phi``, hence conjugate pairs; the
+    poles with ``Im z > 0`` and frequency above ``w_min`` are ranked by the
+    root-mean-square size of their component in a linear least-squares fit of
+    ``y`` (trend plus all poles).
+
+    Parameters
+    ----------
+    t : ndarray, shape (n_t,)
+        Uniformly spaced times [s].
+    y : ndarray, shape (n_t,)
+        Signal samples.
+    count : int
+        Number of poles wanted.
+    w_min : float
+        Frequencies at or below ``w_min`` [rad/s] are not returned.
+
+    Returns
+    -------
+    omega : ndarray, shape (k,), k <= count
+        Damped frequencies ``arg(z) / dt`` [rad/s], strongest first.
+    decay : ndarray, shape (k,)
+        Decay rates ``-ln|z| / dt`` [1/s] (negative for a growing component).
+    """
+    n = y.size
+    dt = float(t[-1] - t[0]) / (n - 1)
+    rows = min(n // 2, _PENCIL_ROWS_MAX)
+    n_cols = n - rows + 1
+    cols = np.unique(np.linspace(0, n_cols - 1, min(n_cols, _PENCIL_COLS_MAX)).round())
+    H = y[np.arange(rows)[:, None] + cols.astype(int)[None, :]]
+    u = np.linspace(-1.0, 1.0, rows)
+    Q, _ = np.linalg.qr(np.column_stack([np.ones(rows), u, u * u]))
+    U, sv, _ = np.linalg.svd(H - Q @ (Q.T @ H), full_matrices=False)
+    empty = np.zeros(0)
+    if sv.size == 0 or sv[0] == 0.0:
+        return empty, empty
+    # model order: the singular values above round-off and above the noise plateau
+    floor = max(1e-10 * sv[0], 5.0 * float(np.median(sv[sv.size // 2 :])))
+    order = max(2 * count, int(np.count_nonzero(sv > floor)))
+    order = min(order, 2 * (count + 4), sv.size, rows - 4)
+    if order < 1:
+        return empty, empty
+    B = np.column_stack([Q, U[:, :order]])
+    Phi, *_ = np.linalg.lstsq(B[:-1], B[1:], rcond=None)
+    z = np.linalg.eigvals(Phi[3:, 3:])
+    z = z[np.abs(z) > 0.0]
+    # component sizes: each pole column scaled to peak 1 (at the start if decaying,
+    # at the end if growing) and then to unit norm
+    k = np.arange(n)
+    logz = np.log(z)
+    ref = np.where(logz.real > 0.0, n - 1, 0)
+    V = np.exp((k[:, None] - ref[None, :]) * logz[None, :])
+    V /= np.linalg.norm(V, axis=0)
+    s = np.linspace(-1.0, 1.0, n)
+    A = np.column_stack([np.ones(n), s, s * s, V])
+    coef, *_ = np.linalg.lstsq(A, y.astype(complex), rcond=None)
+    size = np.abs(coef[3:]) / math.sqrt(n)
+    omega = logz.imag / dt
+    keep = np.nonzero((z.imag > 0.0) & (omega > w_min))[0]
+    keep = keep[np.argsort(size[keep])[::-1]][:count]
+    return (
+        np.asarray(omega[keep], dtype=float),
+        np.asarray(-logz.real[keep] / dt, dtype=float),
+    )
+
+
+def _complete(
+    first: FloatArray, extra: FloatArray, count: int, gap: float
+) -> FloatArray:
+    """``first`` followed by entries of ``extra`` farther than ``gap`` from all kept."""
+    kept = list(first[:count])
+    for w in extra:
+        if len(kept) >= count:
+            break
+        if all(abs(w - v) > gap for v in kept):
+            kept.append(float(w))
+    return np.asarray(kept, dtype=float)
+
+
 def fit_sines(
     t: ArrayLike,
     y: ArrayLike,
@@ -304,12 +401,14 @@ def fit_sines(
     """Fit a sum of sinusoids (plus a quadratic trend) to a signal.
 
     Variable projection: for trial frequencies the amplitudes follow by linear
-    least squares; the frequencies are refined by :func:`scipy.optimize.least_squares`
-    from ``omega0`` or from the largest peaks of a Hann-windowed, zero-padded FFT of
-    the detrended signal. Frequencies are kept above 1.5 cycles per record (slower
-    motion, e.g. a mechanism drifting, goes into the trend).
-    Without ``omega0``, components only a few cycles per record apart or near the
-    1.5-cycle floor may be mis-started by the FFT guess; pass ``omega0`` then.
+    least squares; the frequencies are refined by :func:`scipy.optimize.least_squares`.
+    Without ``omega0`` two starts are refined and the fit with the smaller residual
+    is kept: a subspace (ESPRIT) estimate of the strongest poles of the signal with
+    the trend's poles deflated, exact for an exact sum of sinusoids however close
+    or slow (completed by FFT peaks if it finds fewer than ``n_sines``), and the
+    largest peaks of a Hann-windowed, zero-padded FFT of the detrended signal.
+    Frequencies are kept above 1.5 cycles per record (slower motion, e.g. a
+    mechanism drifting, goes into the trend).
 
     Parameters
     ----------
@@ -320,7 +419,7 @@ def fit_sines(
     n_sines : int, optional
         Number of sinusoids (1..8).
     omega0 : array_like, optional
-        Initial frequencies [rad/s]; overrides the FFT guess.
+        Initial frequencies [rad/s]; overrides the estimated starts.
 
     Returns
     -------
@@ -342,23 +441,29 @@ def fit_sines(
         raise ParameterError("`y` is constant: there is no oscillation to fit")
     t0 = tt[0]
     tau = tt - t0
-    w_min = 2.0 * math.pi * 1.5 / max(float(tau[-1]), 1e-300)
-    guess = (
-        _fft_peaks(tt, yy, n_sines, w_min)
-        if omega0 is None
-        else np.asarray(omega0, dtype=float).reshape(-1)
-    )
-    if guess.size == 0 or not np.all(guess > 0.0):
+    span = max(float(tau[-1]), 1e-300)
+    w_min = 2.0 * math.pi * 1.5 / span
+    if omega0 is None:
+        fft = _fft_peaks(tt, yy, n_sines, w_min)
+        pencil, _ = _pencil_poles(tt, yy, n_sines, w_min)
+        starts = [_complete(pencil, fft, n_sines, math.pi / span)]
+        if fft.size and not (
+            fft.size == starts[0].size
+            and np.allclose(np.sort(fft), np.sort(starts[0]), rtol=1e-12)
+        ):
+            starts.append(fft)
+        starts = [g for g in starts if g.size]
+    else:
+        starts = [np.asarray(omega0, dtype=float).reshape(-1)]
+    if not starts or any(g.size == 0 or not np.all(g > 0.0) for g in starts):
         raise ParameterError(
             "`omega0` must hold positive frequencies [rad/s] (or `y` has no spectral "
             "peak)"
         )
-    guess = np.maximum(guess, 1.0001 * w_min)
 
-    span = max(float(tau[-1]), 1e-300)
+    u = tau / span  # scaled polynomial columns keep the least squares sound
 
     def design(w: FloatArray) -> FloatArray:
-        u = tau / span  # scaled polynomial columns keep the normal equations sound
         cols = [np.ones_like(tau), u, u * u]
         for wk in w:
             cols += [np.cos(wk * tau), np.sin(wk * tau)]
@@ -366,18 +471,33 @@ def fit_sines(
 
     def residual(w: FloatArray) -> FloatArray:
         A = design(w)
-        coef = scipy.linalg.solve(A.T @ A, A.T @ yy, assume_a="pos")
+        try:
+            # normal equations with one step of iterative refinement (cheap, and
+            # accurate to round-off for the conditioning met here)
+            factor = scipy.linalg.cho_factor(A.T @ A)
+        except np.linalg.LinAlgError:  # coincident frequencies: singular columns
+            coef, *_ = np.linalg.lstsq(A, yy, rcond=None)
+            return A @ coef - yy
+        coef = scipy.linalg.cho_solve(factor, A.T @ yy)
+        r = A @ coef - yy
+        coef -= scipy.linalg.cho_solve(factor, A.T @ r)
         return A @ coef - yy
 
-    sol = scipy.optimize.least_squares(
-        residual,
-        guess,
-        x_scale=guess,
-        bounds=(w_min, np.inf),
-        xtol=1e-14,
-        ftol=1e-14,
-    )
-    w = np.abs(sol.x)
+    fits = []
+    for g in starts:
+        guess = np.maximum(g, 1.0001 * w_min)
+        fits.append(
+            scipy.optimize.least_squares(
+                residual,
+                guess,
+                x_scale=guess,
+                bounds=(w_min, np.inf),
+                xtol=1e-14,
+                ftol=1e-14,
+            )
+        )
+    best = min(fits, key=lambda sol: float(sol.cost))
+    w = np.abs(best.x)
     coef, *_ = np.linalg.lstsq(design(w), yy, rcond=None)
     c, s = coef[3::2], coef[4::2]
     amp = np.hypot(c, s)
@@ -390,5 +510,5 @@ def fit_sines(
         phase=np.array([math.remainder(p, 2.0 * math.pi) for p in phase[order]]),
         offset=float(coef[0]),
         trend=float(coef[1]) / span,
-        rms_residual=float(np.sqrt(np.mean(sol.fun**2))),
+        rms_residual=float(np.sqrt(np.mean(best.fun**2))),
     )
