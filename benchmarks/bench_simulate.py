@@ -1,9 +1,10 @@
 """Benchmarks of the time simulation (run them all with ``python benchmarks/run.py``).
 
 (a) the paper's 2-link 2-mode arm, 10 s of the paper's scenario (MODEL.md §5) at
-    rtol 1e-8: the compiled DOP853 (numba) against SciPy's ``solve_ivp(DOP853)`` with
-    a plain Python/NumPy right-hand side of the same model (the kernels' ``py_func``)
-    and, in between, SciPy driving the jitted kernel;
+    rtol 1e-8: the compiled Radau IIA (the default) and DOP853 (numba) against
+    SciPy's ``solve_ivp`` (``Radau`` and ``DOP853``) with a plain Python/NumPy
+    right-hand side of the same model (the kernels' ``py_func``) and, in between,
+    SciPy driving the jitted kernel;
 (b) 5 links x 5 modes, 10 s;
 (c) cost per simulated second for n = 1..6 links and m = 1..6 modes;
 (d) the whole ``flexarm simulate`` command for 10 s of the paper's scenario in a
@@ -57,8 +58,13 @@ def python_forward_dynamics() -> Callable[..., np.ndarray]:
     return types.FunctionType(f.__code__, glb, f.__name__)
 
 
-def scipy_baseline(model, q0, qd0, shafts: str, duration: float, kernel) -> dict:
-    """SciPy ``solve_ivp(DOP853)`` with ``kernel(q, qd, u, free, params)`` as model."""
+def scipy_baseline(
+    model, q0, qd0, shafts: str, duration: float, kernel, method: str = "DOP853"
+) -> dict:
+    """SciPy ``solve_ivp(method)`` with ``kernel(q, qd, u, free, params)`` as model.
+
+    ``Radau`` gets SciPy's own finite-difference Jacobian (no ``jac``).
+    """
     from scipy.integrate import solve_ivp
 
     N = model.n_q
@@ -76,7 +82,7 @@ def scipy_baseline(model, q0, qd0, shafts: str, duration: float, kernel) -> dict
     te = np.arange(int(duration * RATE) + 1) / RATE
     t0 = time.perf_counter()
     sol = solve_ivp(
-        rhs, (0.0, duration), np.r_[q0, qd0], method="DOP853", t_eval=te,
+        rhs, (0.0, duration), np.r_[q0, qd0], method=method, t_eval=te,
         rtol=RTOL, atol=ATOL,
     )  # fmt: skip
     wall = time.perf_counter() - t0
@@ -112,29 +118,43 @@ def bench_a(baseline_python: bool = True) -> list[str]:
     q0, qd0 = paper_initial_state(model)
     py_fd = python_forward_dynamics()
     for shafts in ("held", "free"):
-        wall, sol = best_of(
-            lambda s=shafts: simulate(model, 10.0, q0=q0, qd0=qd0, shafts=s,
-                                      rtol=RTOL, atol=ATOL, sample_rate=RATE),
-            repeats=5,
-        )  # fmt: skip
-        jit = scipy_baseline(model, q0, qd0, shafts, 10.0, _kernels.forward_dynamics)
-        lines.append(
-            f"  shafts {shafts:4s}: compiled DOP853 {wall * 1e3:8.1f} ms "
-            f"({sol.n_steps} steps, {sol.nfev} evaluations, "
-            f"{wall / sol.nfev * 1e6:.2f} us each)"
-        )
-        lines.append(
-            f"               SciPy DOP853 + jitted kernel {jit['wall'] * 1e3:8.1f} ms "
-            f"({jit['nfev']} evaluations)  ratio {jit['wall'] / wall:6.1f}x"
-        )
-        if baseline_python:
-            py = scipy_baseline(model, q0, qd0, shafts, 10.0, py_fd)
-            dev = np.max(np.abs(py["y_end"] - np.r_[sol.q[:, -1], sol.qd[:, -1]]))
+        walls = {}
+        for method in ("radau", "dop853"):
+            wall, sol = best_of(
+                lambda s=shafts, m=method: simulate(
+                    model, 10.0, q0=q0, qd0=qd0, shafts=s, rtol=RTOL, atol=ATOL,
+                    sample_rate=RATE, method=m),
+                repeats=5,
+            )  # fmt: skip
+            walls[method] = (wall, sol)
             lines.append(
-                f"               SciPy DOP853 + NumPy/Python RHS (py_func) "
-                f"{py['wall']:8.2f} s ({py['nfev']} evaluations)  ratio "
-                f"{py['wall'] / wall:6.0f}x  (end states agree to {dev:.1e})"
+                f"  shafts {shafts:4s}: compiled {method:6s} {wall * 1e3:8.1f} ms "
+                f"({sol.n_steps} steps, {sol.nfev} evaluations, "
+                f"{wall / sol.nfev * 1e6:.2f} us each)"
             )
+        wall, sol = walls["radau"]
+        ref = walls["dop853"][1]
+        dev = np.max(np.abs(sol.q - ref.q))
+        lines.append(f"               radau vs dop853 samples: max |dq| = {dev:.1e}")
+        for method in ("Radau", "DOP853"):
+            jit = scipy_baseline(
+                model, q0, qd0, shafts, 10.0, _kernels.forward_dynamics, method
+            )
+            lines.append(
+                f"               SciPy {method:6s} + jitted kernel "
+                f"{jit['wall'] * 1e3:8.1f} ms ({jit['nfev']} evaluations)  "
+                f"ratio {jit['wall'] / wall:6.1f}x"
+            )
+        if baseline_python:
+            for method in ("Radau", "DOP853"):
+                py = scipy_baseline(model, q0, qd0, shafts, 10.0, py_fd, method)
+                end = np.r_[sol.q[:, -1], sol.qd[:, -1]]
+                dev = np.max(np.abs(py["y_end"] - end))
+                lines.append(
+                    f"               baseline: SciPy {method:6s} + NumPy/Python RHS "
+                    f"(py_func) {py['wall']:7.2f} s ({py['nfev']} evaluations)  "
+                    f"ratio {py['wall'] / wall:6.0f}x  (end states agree to {dev:.1e})"
+                )
     return lines
 
 
@@ -142,19 +162,29 @@ def bench_b() -> list[str]:
     """(b) 5 links x 5 modes, 10 s."""
     model = assemble_model(chain_arm(5, 5), damping="paper")
     q0, qd0 = paper_initial_state(model)
-    simulate(model, 0.01, q0=q0, qd0=qd0)  # warm-up: load the compiled integrator
     lines = [f"(b) 5 links x 5 modes (n_q = {model.n_q}), paper damping, 10 s, "
              f"link 1 released from 0.01 m, rtol {RTOL:g}"]  # fmt: skip
     for shafts in ("held", "free"):
-        wall, sol = best_of(
-            lambda s=shafts: simulate(model, 10.0, q0=q0, qd0=qd0, shafts=s,
-                                      rtol=RTOL, atol=ATOL, sample_rate=RATE),
-            repeats=1,
+        kw = {"q0": q0, "qd0": qd0, "shafts": shafts, "rtol": RTOL, "atol": ATOL,
+              "sample_rate": RATE}  # fmt: skip
+        simulate(model, 0.01, **kw)  # warm-up: load the compiled integrator
+        wall, sol = best_of(lambda k=kw: simulate(model, 10.0, **k), repeats=2,
+                            warm_up=False)  # fmt: skip
+        lines.append(
+            f"  shafts {shafts:4s}: compiled radau  {wall:6.3f} s ({sol.n_steps} "
+            f"steps, {sol.nfev} evaluations, {wall / sol.nfev * 1e6:.1f} us each)"
+        )
+        # the explicit method for comparison, over 1 s (it needs ~1e5 steps for 10 s)
+        wall_d, dop = best_of(
+            lambda k=kw: simulate(model, 1.0, method="dop853", **k), repeats=1,
             warm_up=False,
         )  # fmt: skip
+        short = simulate(model, 1.0, **kw)
+        dev = np.max(np.abs(short.q - dop.q))
         lines.append(
-            f"  shafts {shafts:4s}: {wall:6.3f} s ({sol.n_steps} steps, {sol.nfev} "
-            f"evaluations, {wall / sol.nfev * 1e6:.1f} us each)"
+            f"               compiled dop853 {wall_d:6.3f} s for 1 s ({dop.n_steps} "
+            f"steps, {dop.nfev} evaluations): x10 for 10 s = "
+            f"{10 * wall_d / wall:5.0f}x slower; samples agree to {dev:.1e}"
         )
     return lines
 
