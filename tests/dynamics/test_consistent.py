@@ -409,3 +409,76 @@ def test_positions_agree_with_exact_inextensible_kinematics_to_second_order(
         errors.append(err)
     ratio = errors[0] / errors[1]
     assert 2**order * 0.8 < ratio < 2**order * 1.2, (errors, ratio)
+
+
+# ------------------------------------------------- the free-shaft frequency shift
+def _zero_crossing_frequency(t, y):
+    """Mean frequency [Hz] from the linearly interpolated zero crossings of ``y``."""
+    s = np.signbit(y)
+    k = np.nonzero(s[1:] != s[:-1])[0]
+    tc = t[k] - y[k] * (t[k + 1] - t[k]) / (y[k + 1] - y[k])
+    return (tc.size - 1) / (2.0 * (tc[-1] - tc[0]))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("modes", [2, 3])
+@pytest.mark.parametrize("sigma", [150.0, 3000.0])
+def test_free_shaft_frequency_shift_is_removed(sigma, modes):
+    # Paper scenario (y_1(l_1) = 0.01 m), shafts free, undamped, 2 s. Small-slope
+    # kinematics shift the 20-22 Hz modes by -1.6e-2 .. -4.5e-2 (measured in
+    # docs/investigations/free_shaft_nonlinearity.md §1-2); the consistent model by
+    # -0.8e-4 .. -5.5e-4 (its independent simulator: -2.0e-4 .. -5.5e-4).
+    arm = tekweme_two_link(stiffness=sigma, modes=modes)
+    model = assemble_model(arm, damping="none", kinematics="consistent")
+    q0, qd0 = paper_initial_state(model)
+    t = np.linspace(0.0, 2.0, 8001)
+    sol = solve_ivp(
+        model.rhs,
+        (0.0, 2.0),
+        np.r_[q0, qd0],
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-12,
+        t_eval=t,
+    )
+    assert sol.success
+    wam = whole_arm_modes(model, "free")
+    assert wam.n_zero == 2
+    N = model.n_q
+    eta = wam.mode_shapes.T @ model.mass_matrix(np.zeros(N)) @ sol.y[:N]
+    for k in (2, 3):  # the 20-22 Hz pair, each isolated by its modal coordinate
+        f_lin = wam.frequencies_hz[k]
+        shift = _zero_crossing_frequency(t, eta[k]) / f_lin - 1.0
+        assert abs(shift) < 1e-3, (k, shift)
+    if modes == 3:
+        # FE reference (Richardson-extrapolated Hermite beams, docs/dynamics.md):
+        # 20.013, 22.231 Hz for every sigma with free, massless shafts
+        from flexarm.validation.arm_fe import arm_frequencies_fe_converged
+
+        fe = arm_frequencies_fe_converged(
+            arm, shafts="free", n_elements=(16, 32), n_modes=2
+        )
+        f_fe = fe.extrapolated[0] / (2 * math.pi)
+        np.testing.assert_allclose(f_fe, 20.013, rtol=1e-4)
+        f_sim = _zero_crossing_frequency(t, eta[2])
+        assert abs(f_sim / f_fe - 1.0) < 1e-3
+
+
+@pytest.mark.parametrize("kin", ["consistent", "foreshortening"])
+def test_node_rule_is_converged(three_link, kin):
+    # the default rule (ceil(beta l) + 14 nodes per link) against 80 nodes per link
+    model = three_link[kin]
+    base = three_link["small-slope"].kernel_params
+    fine = _consistent.consistent_params(
+        base,
+        model.modes,
+        rotation=model.kernel_params.rotation,
+        foreshortening=True,
+        n_nodes=80,
+    )
+    q, qd = _state(11, model.n_q, 3, 0.1)
+    M0, h0, g0 = _consistent.model_terms(q, qd, fine)
+    M1, h1, g1 = model.kernels.model_terms(q, qd, model.kernel_params)
+    assert _rel(M1, M0) < 1e-13
+    assert _rel(h1, h0) < 1e-13
+    assert _rel(g1, g0) < 1e-13

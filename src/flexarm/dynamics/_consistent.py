@@ -16,8 +16,9 @@ the positions of MODEL.md §3 change (docs/investigations/free_shaft_nonlinearit
   ``s_i(x) = 1/2 delta_i^T G_i(x) delta_i``, ``G_i(x) = int_0^x phi_i' phi_i'^T``,
   and ``r_(i+1) = p_i(l_i)``.
 
-With both flags off the kernels reproduce :mod:`flexarm.dynamics._kernels` (by a
-different computation: quadrature of node values instead of modal integrals).
+With both flags off the kernels reproduce :mod:`flexarm.dynamics._kernels` by a
+different computation (complex Jacobian rows; link moments summed over quadrature
+nodes instead of the modal integrals of ``LinkModes``).
 
 Formulation
 -----------
@@ -31,9 +32,11 @@ delta_dot)`` with ``om = Wdot / W`` and ``b = Wddot|_(qdd=0)``. Then
 the node sums reduce to a few integrals (``int rho z``, ``int rho |z|^2``,
 ``int rho dz_j``, ``int rho conj(z) dz_j``, ``int rho Re(conj(dz_j) dz_k)`` and the
 matching bias integrals), so the cost is ``O(n N^2)`` plus ``O(nodes m^2)`` per link.
-Link integrals use the Gauss–Legendre nodes of
-:func:`flexarm.modal.link_modes.gauss_legendre_nodes`, point masses (hub ``i`` at
-``r_i``, payload at ``r_(n+1)``) are extra nodes.
+Without foreshortening ``z`` is linear in ``delta`` and the integrals are closed forms
+of the link moments (``int rho``, ``int rho x``, ``int rho x^2``, ``int rho phi``,
+``int rho x phi``, ``int rho phi phi^T``); with it they are sums over one
+Gauss–Legendre rule per link (:func:`consistent_params`). Hub ``i`` (at ``r_i``,
+where ``z = 0``) and the payload (at ``r_(n+1)``) are point masses.
 
 References
 ----------
@@ -43,6 +46,7 @@ Kane, Ryan & Banerjee (1987), J. Guidance 10(2), 139-151 (geometric stiffening).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -52,7 +56,7 @@ import numpy as np
 from flexarm._typing import FloatArray
 from flexarm.dynamics._kernels import KernelParams, _cholesky_solve
 from flexarm.dynamics.kinematics import slope_gram
-from flexarm.modal.link_modes import LinkModes, gauss_legendre_nodes
+from flexarm.modal.link_modes import LinkModes
 
 __all__ = [
     "ConsistentParams",
@@ -145,8 +149,16 @@ def consistent_params(
     *,
     rotation: bool = True,
     foreshortening: bool = True,
+    n_nodes: int | None = None,
 ) -> ConsistentParams:
     """Pack the second-order kernel parameters from the small-slope ones.
+
+    Each link gets one Gauss–Legendre rule on ``[0, l_i]`` with
+    ``ceil(max_j beta_ij l_i) + 14`` nodes. The integrands are products of up to
+    four mode functions (``|z|^2`` holds ``s^2``, ``s = 1/2 delta^T G delta``); this
+    rule integrates them to round-off (``M`` and ``h`` within 6e-15 of an 80-node
+    rule for 2 to 8 modes, 3e-13 for 12), with 2.5-3 times fewer nodes than the
+    composite rule of :func:`flexarm.modal.link_modes.gauss_legendre_nodes`.
 
     Parameters
     ----------
@@ -157,6 +169,8 @@ def consistent_params(
         The links' assumed modes, base to tip (nodes and ``G(x)`` come from them).
     rotation, foreshortening : bool
         The two corrections (both on: ``kinematics="consistent"``).
+    n_nodes : int, optional
+        Nodes per link instead of the default count (tests, convergence checks).
     """
     n = base.lengths.shape[0]
     mmax = base.tip_value.shape[1]
@@ -167,8 +181,9 @@ def consistent_params(
     i_phiphi = np.zeros((n, mmax, mmax))
     for i, lm in enumerate(modes):
         m = lm.n_modes
-        omax = float(lm.beta_l.max()) if m else 1.0
-        x, w = gauss_legendre_nodes(lm.length, omax)
+        k = math.ceil(float(lm.beta_l.max())) + 14 if m else 2
+        xi, wi = np.polynomial.legendre.leggauss(k if n_nodes is None else n_nodes)
+        x, w = 0.5 * lm.length * (xi + 1.0), 0.5 * lm.length * wi
         ph = np.zeros((x.size, mmax))
         gr = np.zeros((x.size, mmax, mmax))
         tg = np.zeros((mmax, mmax))
