@@ -411,6 +411,78 @@ def test_positions_agree_with_exact_inextensible_kinematics_to_second_order(
     assert 2**order * 0.8 < ratio < 2**order * 1.2, (errors, ratio)
 
 
+# ------------------------- gravity prestress: an independent check of both terms
+def _hanging_beam_fe(lengths, hub_mass, tip_mass, gravity, h=0.025):
+    """Lowest frequencies [Hz] of a clamped vertical beam hanging under gravity.
+
+    Hermite cubic elements (flexarm.validation.beam_fe) plus the geometric stiffness
+    of the axial tension ``int T N'^T N' dx`` (4-point Gauss), with
+    ``T(x) = g (mass below x)``; point masses at the joint and the tip.
+    """
+    from scipy.linalg import eigh
+
+    from flexarm.validation.beam_fe import hermite_mass_matrix, hermite_stiffness_matrix
+
+    total = sum(lengths)
+    n_el = round(total / h)
+    K = np.zeros((2 * n_el + 2, 2 * n_el + 2))
+    M = np.zeros_like(K)
+    xi, wi = np.polynomial.legendre.leggauss(4)
+    for e in range(n_el):
+        kg = np.zeros((4, 4))
+        for t, w in zip(xi, wi, strict=True):
+            u = 0.5 * (t + 1.0)
+            x = (e + u) * h
+            below = tip_mass + RHO * (total - x) + (hub_mass if x < lengths[0] else 0)
+            dN = np.array(
+                [
+                    6 * (u * u - u) / h,
+                    1 - 4 * u + 3 * u * u,
+                    6 * (u - u * u) / h,
+                    3 * u * u - 2 * u,
+                ]
+            )
+            kg += 0.5 * h * w * gravity * below * np.outer(dN, dN)
+        s = slice(2 * e, 2 * e + 4)
+        K[s, s] += hermite_stiffness_matrix(h, EI) + kg
+        M[s, s] += hermite_mass_matrix(h, RHO)
+    joint = 2 * round(lengths[0] / h)
+    M[joint, joint] += hub_mass
+    M[-2, -2] += tip_mass
+    lam = eigh(K[2:, 2:], M[2:, 2:], eigvals_only=True, subset_by_index=(0, 1))
+    return np.sqrt(lam) / (2 * math.pi)
+
+
+def test_hanging_arm_gravity_stiffening_matches_beam_under_tension():
+    # Two clamped links (held shafts, sigma = inf) hanging straight down: one
+    # continuous beam with a hub mass at the joint. Gravity tension stiffens it
+    # (1.3628 -> 1.4995 Hz); that needs both terms: foreshortening (V_g gains
+    # g int rho s = 1/2 int T y'^2) and E_1 = R(y_1'(l_1)) (link 2 swings as a
+    # pendulum about the tip of link 1).
+    lengths, hub, tip = (0.5, 0.4), 0.3, 0.2
+    arm = ArmDescription(
+        links=tuple(
+            FlexibleLink(length=L, linear_density=RHO, flexural_rigidity=EI, modes=6)
+            for L in lengths
+        ),
+        joints=(Joint(stiffness=math.inf), Joint(stiffness=math.inf, hub_mass=hub)),
+        payload=TipPayload(mass=tip),
+        gravity=9.81,
+    )
+    fe = _hanging_beam_fe(lengths, hub, tip, 9.81)
+    fe0 = _hanging_beam_fe(lengths, hub, tip, 0.0)
+    assert fe[0] / fe0[0] - 1.0 > 0.09
+    freqs = {}
+    for kin in ("small-slope", *CORRECTED):
+        model = assemble_model(arm, damping="none", kinematics=kin)
+        q0 = np.zeros(model.n_q)
+        q0[0] = -math.pi / 2  # hanging along -Y0
+        freqs[kin] = whole_arm_modes(model, "held", q0=q0).frequencies_hz[:2]
+    np.testing.assert_allclose(freqs["consistent"], fe, rtol=2e-7)
+    for kin in ("small-slope", "rotation", "foreshortening"):  # each misses a part
+        assert abs(freqs[kin][0] / fe[0] - 1.0) > 0.03
+
+
 # ------------------------------------------------- the free-shaft frequency shift
 def _zero_crossing_frequency(t, y):
     """Mean frequency [Hz] from the linearly interpolated zero crossings of ``y``."""
