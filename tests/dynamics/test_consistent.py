@@ -234,11 +234,17 @@ def paper_arms():
     }
 
 
+@pytest.mark.parametrize("gravity", [0.0, 9.81])
 @pytest.mark.parametrize("kin", CORRECTED)
-def test_linear_model_at_q0_is_unchanged(paper_arms, kin):
+def test_linear_model_at_q0_is_unchanged(paper_arms, kin, gravity):
     # s(x), ds/dq and the E_k difference vanish at q = 0: M(0) and K are the same,
-    # hence the whole-arm modes (no gravity: the Table 1 arm is horizontal)
+    # hence the whole-arm modes; in the stretched horizontal pose gravity adds no
+    # second-order height either (Y has no terms quadratic in delta there)
     base, model = paper_arms["small-slope"], paper_arms[kin]
+    if gravity:
+        arm = dataclasses.replace(base.arm, gravity=gravity)
+        base = assemble_model(arm)
+        model = assemble_model(arm, kinematics=kin)
     q0 = np.zeros(model.n_q)
     np.testing.assert_allclose(
         model.mass_matrix(q0), base.mass_matrix(q0), rtol=0, atol=1e-15
