@@ -14,6 +14,7 @@ from flexarm.exceptions import ParameterError, SimulationError
 from flexarm.models import tekweme_two_link
 from flexarm.simulation import (
     TorqueTable,
+    choose_method,
     metadata_path,
     paper_initial_state,
     simulate,
@@ -53,11 +54,36 @@ def test_radau_and_dop853_agree_on_the_papers_scenario(shafts):
     model = assemble_model(tekweme_two_link(stiffness=300.0), damping="paper")
     q0, qd0 = paper_initial_state(model)
     kw = {"q0": q0, "qd0": qd0, "shafts": shafts, "rtol": 1e-10, "atol": 1e-12}
-    rad = simulate(model, 1.0, method="auto", **kw)
+    rad = simulate(model, 1.0, method="radau", **kw)
     dop = simulate(model, 1.0, method="dop853", **kw)
     assert rad.method == "radau-numba"
     np.testing.assert_allclose(rad.q, dop.q, atol=1e-9)
     np.testing.assert_allclose(rad.qd, dop.qd, atol=1e-7)
+
+
+@pytest.mark.parametrize("method", ["radau", "dop853"])
+def test_overflowing_input_fails_with_either_integrator(undamped, method):
+    ramp = TorqueTable(times=[0.0, 1.0], values=[[0.0, 0.0], [1e300, 0.0]])
+    sol = simulate(undamped, 1.0, torque=ramp, raise_on_failure=False, method=method)
+    assert sol.method == f"{method}-numba"
+    assert not sol.success
+    assert "diverge" in sol.message
+
+
+def test_auto_method_follows_the_damping_of_the_upper_spectrum(undamped):
+    # undamped: the high modes never decay, the explicit method wins (choose_method)
+    q0 = paper_initial_state(undamped)[0]
+    assert simulate(undamped, 0.05, q0=q0).method == "dop853-numba"
+    # the paper's damping (zeta ~ 0.12 on every modal coordinate) kills the 86 Hz
+    # modes of the free arm within ~0.3 s: over 10 s the implicit method wins
+    damped = assemble_model(tekweme_two_link(stiffness=150.0), damping="paper")
+    free = damped.free_mask()
+    assert choose_method(damped, free, q0, 10.0, 1e-8) == "radau"
+    light = assemble_model(tekweme_two_link(stiffness=150.0), damping="modal:0.001")
+    assert choose_method(light, free, q0, 10.0, 1e-8) == "dop853"
+    assert choose_method(undamped, free, q0, 10.0, 1e-8) == "dop853"
+    # and the choice is what simulate reports
+    assert simulate(damped, 2.0, q0=q0, sample_rate=10).method == "radau-numba"
 
 
 def test_held_shafts_stay_put_and_free_shafts_move(undamped):
@@ -91,7 +117,8 @@ def test_constant_torque_angular_momentum_grows_linearly(undamped, kind):
     u1 = 0.05
     torque = f"constant:{u1},0" if kind == "table" else (lambda t, q, qd: [u1, 0.0])
     sol = simulate(undamped, 1.0, torque=torque, rtol=1e-10, atol=1e-12, sample_rate=20)
-    assert sol.method == ("radau-numba" if kind == "table" else "scipy-Radau")
+    # undamped: "auto" takes the explicit method (nothing decays, see choose_method)
+    assert sol.method == ("dop853-numba" if kind == "table" else "scipy-DOP853")
     p1 = np.array(
         [
             (undamped.mass_matrix(sol.q[:, k]) @ sol.qd[:, k])[0]
@@ -107,7 +134,9 @@ def test_compiled_and_scipy_integrators_agree_on_bang_bang():
     # second method: SciPy's DOP853 with a Python callable of the same bang-bang law
     model = assemble_model(tekweme_two_link(stiffness=300.0), damping="paper")
     spec = "bang-bang:0.5:1:0.2,0.05"
-    table = simulate(model, 1.2, torque=spec, rtol=1e-10, atol=1e-12, sample_rate=40)
+    table = simulate(
+        model, 1.2, torque=spec, rtol=1e-10, atol=1e-12, sample_rate=40, method="radau"
+    )
     law = table.model  # same model
     from flexarm.simulation import parse_torque_spec
 
@@ -167,7 +196,7 @@ def test_divergence_raises_and_keeps_partial_result(undamped, tmp_path):
 def test_overflowing_table_input_fails_in_the_compiled_integrator(undamped):
     # a ramp to 1e300 N m drives the rates past any physical value at once
     ramp = TorqueTable(times=[0.0, 1.0], values=[[0.0, 0.0], [1e300, 0.0]])
-    sol = simulate(undamped, 1.0, torque=ramp, raise_on_failure=False)
+    sol = simulate(undamped, 1.0, torque=ramp, raise_on_failure=False, method="radau")
     assert sol.method == "radau-numba"
     assert not sol.success
     assert "diverged" in sol.message

@@ -22,6 +22,8 @@ from flexarm.simulation.simulate import (
     DEFAULT_ATOL,
     DEFAULT_RTOL,
     DEFAULT_SAMPLE_RATE,
+    METHODS,
+    choose_method,
     simulate,
 )
 from flexarm.simulation.solution import Solution, contract_columns, metadata_path
@@ -30,12 +32,14 @@ __all__ = [
     "DEFAULT_ATOL",
     "DEFAULT_RTOL",
     "DEFAULT_SAMPLE_RATE",
+    "METHODS",
     "SCENARIOS",
     "Solution",
     "TorqueFunction",
     "TorqueTable",
     "as_torque",
     "bang_bang_torque",
+    "choose_method",
     "constant_torque",
     "contract_columns",
     "metadata_path",

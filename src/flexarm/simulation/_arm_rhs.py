@@ -1,14 +1,17 @@
 """Compiled right-hand side of the arm, ``x' = [qd, qdd(q, qd, u(t))]``, and helpers.
 
-The functions here are plain Python; :func:`compiled` jits them with
-:func:`flexarm.simulation.integrate.jit_cached`, keyed on this file and on
-``flexarm/dynamics/_kernels.py`` so that an edited kernel is never served stale from
-the disk cache.
+The functions here are plain Python; :func:`compiled` jits them for one kernel
+module (``flexarm.dynamics._kernels``, MODEL.md's small-slope kinematics, or
+``flexarm.dynamics._consistent``) with :func:`flexarm.simulation.integrate.jit_cached`,
+keyed on this file and on the kernel files so that an edited kernel is never served
+stale from the disk cache.
 """
 
 from __future__ import annotations
 
+import types
 from functools import cache
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -52,12 +55,26 @@ def kinetic_energies(q, qd, params):  # pragma: no cover - compiled
 
 
 @cache
-def compiled() -> dict[str, Any]:
-    """The jitted, disk-cached ``arm_rhs`` and ``kinetic_energies``."""
+def compiled(kernels: ModuleType = _kernels) -> dict[str, Any]:
+    """The jitted, disk-cached ``arm_rhs`` and ``kinetic_energies`` of ``kernels``.
+
+    ``kernels`` is a module with ``forward_dynamics(q, qd, u, free, params)`` and
+    ``mass_matrix(q, params)`` (``ArmModel.kernels``).
+    """
     from flexarm.simulation.integrate import jit_cached
 
-    deps = (_kernels.__file__, __file__)
+    deps = tuple(dict.fromkeys((kernels.__file__, _kernels.__file__, __file__)))
+    glb = dict(globals())
+    glb["forward_dynamics"] = kernels.forward_dynamics
+    glb["mass_matrix"] = kernels.mass_matrix
+
+    def bound(f: Any) -> Any:
+        return types.FunctionType(
+            f.__code__, glb, f.__name__, f.__defaults__, f.__closure__
+        )
+
     return {
-        "arm_rhs": jit_cached(arm_rhs, depends=deps),
-        "kinetic_energies": jit_cached(kinetic_energies, depends=deps),
+        "arm_rhs": jit_cached(bound(arm_rhs), depends=deps),
+        "kinetic_energies": jit_cached(bound(kinetic_energies), depends=deps),
+        "depends": deps,
     }

@@ -1,9 +1,10 @@
 """``simulate``: time response of an assembled arm model (MODEL.md §4–5).
 
-Built-in (piecewise-linear) torques run in a compiled integrator around the numba
-kernel ``flexarm.dynamics._kernels.forward_dynamics``, with the torque evaluated
-inside the kernel: the implicit Radau IIA method (:mod:`flexarm.simulation.radau`,
-the default, for the stiffness that the high assumed modes bring) or the explicit
+Built-in (piecewise-linear) torques run in a compiled integrator around the
+model's numba kernel (``model.kernels.forward_dynamics``: MODEL.md's small-slope
+kinematics by default), with the torque evaluated inside the kernel: the implicit
+Radau IIA method (:mod:`flexarm.simulation.radau`, the default, for the stiffness
+that the high assumed modes bring) or the explicit
 DOP853 (:mod:`flexarm.simulation.integrate`). A Python callable ``u(t, q, qd)``
 falls back to SciPy's ``Radau`` or ``DOP853`` stepping the same jitted kernel.
 """
@@ -36,6 +37,7 @@ __all__ = [
     "DEFAULT_SAMPLE_RATE",
     "METHODS",
     "arm_integrator",
+    "choose_method",
     "simulate",
 ]
 
@@ -44,19 +46,24 @@ DEFAULT_RTOL = 1e-8
 DEFAULT_ATOL = 1e-10
 #: Default output samples per second [Hz].
 DEFAULT_SAMPLE_RATE = 500.0
-#: Integration methods of :func:`simulate` ("auto" = "radau").
+#: Integration methods of :func:`simulate` (see :func:`choose_method` for "auto").
 METHODS = ("auto", "radau", "dop853")
 #: A run whose coordinates or rates exceed this (SI: rad, m, rad/s, m/s) has diverged.
 DIVERGENCE_LIMIT = 1e8
 
 
-def arm_integrator(method: str = "dop853") -> Any:
-    """The compiled, disk-cached integrator ("dop853" or "radau") of the arm."""
+def arm_integrator(method: str = "dop853", kernels: Any = None) -> Any:
+    """The compiled, disk-cached integrator ("dop853" or "radau") of the arm.
+
+    ``kernels``: the model's kernel module (``ArmModel.kernels``); default the
+    small-slope kernels of MODEL.md.
+    """
     from flexarm.dynamics import _kernels
     from flexarm.simulation import _arm_rhs
 
-    rhs = _arm_rhs.compiled()["arm_rhs"]
-    deps = (_kernels.__file__, _arm_rhs.__file__)
+    fns = _arm_rhs.compiled(_kernels if kernels is None else kernels)
+    rhs = fns["arm_rhs"]
+    deps = fns["depends"]
     if method == "radau":
         from flexarm.simulation.radau import make_radau
 
@@ -70,7 +77,42 @@ def _method(method: object) -> str:
         raise ParameterError(
             f"`method` must be one of {', '.join(METHODS)}; got {method!r}"
         )
-    return "radau" if key == "auto" else key
+    return key
+
+
+def choose_method(
+    model: Any, free: np.ndarray, q0: FloatArray, duration: float, rtol: float
+) -> str:
+    """The integrator ``method="auto"`` picks: ``"radau"`` or ``"dop853"``.
+
+    An explicit method must resolve the fastest modes for the whole run (its steps
+    are bounded by stability), the implicit Radau IIA only while they are alive
+    (above the tolerance), but it costs more per resolved cycle (order 5 against 8).
+    So Radau pays when the upper part of the spectrum is damped out early in the run.
+    From the eigenvalues ``lambda_k`` of the linearisation about ``q0``
+    (``[[0, I], [-M^-1 K, -M^-1 D]]`` on the free coordinates): every mode with
+    ``|lambda_k| >= max |lambda| / 4`` must decay by ``1 / rtol`` within a quarter
+    of the run, ``-Re(lambda_k) duration > 4 ln(1 / rtol)``. Undamped arms and
+    short runs therefore get DOP853, damped arms over longer spans Radau.
+    """
+    idx = np.flatnonzero(free)
+    if idx.size == 0:
+        return "dop853"
+    p = model.kernel_params
+    M = model.kernels.mass_matrix(np.ascontiguousarray(q0, dtype=float), p)
+    Mf = M[np.ix_(idx, idx)]
+    n_f = idx.size
+    A = np.zeros((2 * n_f, 2 * n_f))
+    A[:n_f, n_f:] = np.eye(n_f)
+    A[n_f:, :n_f] = -np.linalg.solve(Mf, np.diag(p.stiffness_diag[idx]))
+    A[n_f:, n_f:] = -np.linalg.solve(Mf, np.diag(p.damping_diag[idx]))
+    lam = np.linalg.eigvals(A)
+    w = np.abs(lam)
+    if not np.all(np.isfinite(w)) or w.max() == 0.0:
+        return "dop853"
+    top = w >= 0.25 * w.max()
+    decay = -lam.real[top] * float(duration)
+    return "radau" if np.all(decay > 4.0 * math.log(1.0 / rtol)) else "dop853"
 
 
 def _held_flags(shafts: object, n: int) -> tuple[bool, ...]:
@@ -183,11 +225,13 @@ def simulate(
     max_step : float
         Largest step [s].
     method : "auto", "radau" or "dop853"
-        Integrator. ``"radau"`` (= ``"auto"``): implicit Radau IIA of order 5,
-        L-stable, so the step follows the motion present rather than the highest
-        assumed mode; much faster for stiff arms (many modes, free shafts).
-        ``"dop853"``: explicit Runge-Kutta 8(5,3) (Hairer), the reference for
-        non-stiff runs. Both control the same local error (``rtol``, ``atol``).
+        Integrator. ``"radau"``: implicit Radau IIA of order 5, L-stable, so the
+        step follows the motion present rather than the highest assumed mode; much
+        faster for damped stiff arms (many modes, free shafts). ``"dop853"``:
+        explicit Runge-Kutta 8(5,3) (Hairer), faster for undamped or short runs.
+        ``"auto"`` (default) picks one from the linearised spectrum
+        (:func:`choose_method`). Both control the same local error (``rtol``,
+        ``atol``); ``Solution.method`` tells which ran.
     scenario : str, optional
         Name of the initial condition for reports (default ``"rest"`` or ``"custom"``).
     progress : bool or callable
@@ -252,6 +296,10 @@ def simulate(
         report = progress
     chunks = (100 if report is not None else 1) if n_chunks is None else int(n_chunks)
     y0 = np.concatenate([qv, qdv])
+    rtol_f = float(rtol) if isinstance(rtol, int | float) else rtol
+    if kind == "auto":
+        ok = isinstance(rtol_f, float) and 0.0 < rtol_f < 1.0
+        kind = choose_method(model, free, qv, T, rtol_f) if ok else "dop853"
     t_wall = time.perf_counter()
     try:
         if isinstance(u_in, TorqueTable):
@@ -330,7 +378,7 @@ def _run_compiled(
 ) -> IntegrationResult:
     stops, start, value, slope = u_in.segments(0.0, T)
     data = (model.kernel_params, free, start, value, slope)
-    return arm_integrator(kind).run(
+    return arm_integrator(kind, model.kernels).run(
         te,
         y0,
         data=data,
@@ -360,8 +408,7 @@ def _run_scipy(
 ) -> IntegrationResult:
     from scipy.integrate import DOP853, Radau
 
-    from flexarm.dynamics._kernels import forward_dynamics
-
+    forward_dynamics = model.kernels.forward_dynamics
     N = model.n_q
     params = model.kernel_params
 

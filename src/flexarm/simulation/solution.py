@@ -177,9 +177,15 @@ class Solution:
 
         Kinematics (2) of MODEL.md §3, vectorised over time in complex form:
         ``W_i = exp(i Theta_i) prod_(k<i) (1 + i y_k'(l_k))`` and
-        ``r_(i+1) = r_i + W_i (l_i + i y_i(l_i))``.
+        ``r_(i+1) = r_i + W_i (l_i + i y_i(l_i))``; with the model's
+        ``kinematics="consistent"`` option, the positions of that option.
         """
         n = self.n_links
+        if self.model.kinematics != "small-slope":
+            r = self.model.kernels.joint_positions_series(
+                np.ascontiguousarray(self.q), self.model.kernel_params
+            )
+            return np.stack([r.real, r.imag], axis=1)
         W = np.exp(1j * np.cumsum(self.q[:n], axis=0))  # exp(i Theta_i), (n, n_t)
         r = np.zeros((n + 1, self.t.size), dtype=complex)
         stretch = np.ones(self.t.size, dtype=complex)
@@ -202,7 +208,7 @@ class Solution:
 
         if self.t.size == 0:
             return np.zeros(0)
-        energies = compiled()["kinetic_energies"]
+        energies = compiled(self.model.kernels)["kinetic_energies"]
         return energies(
             np.ascontiguousarray(self.q),
             np.ascontiguousarray(self.qd),
@@ -219,7 +225,12 @@ class Solution:
 
             V = V + np.array(
                 [
-                    gravity_potential(self.q[:, k], self.model.modes, self.model.arm)
+                    gravity_potential(
+                        self.q[:, k],
+                        self.model.modes,
+                        self.model.arm,
+                        kinematics=self.model.kinematics,
+                    )
                     for k in range(self.t.size)
                 ]
             )

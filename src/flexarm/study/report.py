@@ -120,7 +120,9 @@ def _method(res: StudyResult) -> list[str]:
         "* Mode shapes: normalised by (16), signed with a positive tip value.",
         "* Released arm (Figs 7-8): the assembled nonlinear model (21), "
         "M(q) qdd + h(q, qd) + D qd + K q = Q u, with "
-        f"{res.arm.links[0].modes} assumed modes per link, integrated by Radau IIA (order 5) for "
+        f"{res.arm.links[0].modes} assumed modes per link, integrated by flexarm's "
+        "compiled Radau IIA or DOP853 (method 'auto': chosen per run from the "
+        "damping of the upper spectrum) for "
         f"{res.duration:g} s (local error tolerances rtol = {DEFAULT_RTOL:g}, "
         f"atol = {DEFAULT_ATOL:g}). Damping: **{res.damping}**"
         + (
