@@ -277,6 +277,17 @@ def test_default_is_the_small_slope_model_bit_for_bit(paper_arms):
     assert paper_arms["consistent"].kernels is _consistent
 
 
+def test_models_pickle_with_their_kernels(paper_arms):
+    import pickle
+
+    q = np.full(paper_arms["consistent"].n_q, 0.01)
+    for kin, model in paper_arms.items():
+        copy = pickle.loads(pickle.dumps(model))
+        assert copy.kinematics == kin
+        assert copy.kernels is model.kernels
+        np.testing.assert_array_equal(copy.mass_matrix(q), model.mass_matrix(q))
+
+
 @pytest.mark.parametrize("bad", ["exact", "Consistent", None, 1])
 def test_bad_kinematics_is_a_parameter_error(bad):
     arm = tekweme_two_link(stiffness=150.0, modes=2)

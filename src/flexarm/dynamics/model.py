@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 from types import ModuleType
 
@@ -45,7 +45,7 @@ class ArmModel:
         in the slopes: ``E_k = R(y_k'(l_k))`` and axial foreshortening), or one
         correction alone, ``"rotation"`` or ``"foreshortening"``.
     kernels : module
-        The kernel module, set from :attr:`kinematics`:
+        The kernel module (read-only, from :attr:`kinematics`):
         :mod:`flexarm.dynamics._kernels` for ``"small-slope"``,
         :mod:`flexarm.dynamics._consistent` otherwise. Its functions take
         :attr:`kernel_params`, e.g.
@@ -59,7 +59,6 @@ class ArmModel:
     damping: str
     kernel_params: _kernels.KernelParams | _consistent.ConsistentParams
     kinematics: str = "small-slope"
-    kernels: ModuleType = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         kinematics.kinematics_flags(self.kinematics)  # ParameterError if unknown
@@ -73,11 +72,11 @@ class ArmModel:
                 f"`kernel_params` must be a {want.__name__} for "
                 f"kinematics={self.kinematics!r}"
             )
-        object.__setattr__(
-            self,
-            "kernels",
-            _kernels if self.kinematics == "small-slope" else _consistent,
-        )
+
+    @property
+    def kernels(self) -> ModuleType:
+        """The kernel module of :attr:`kinematics` (a property: the model pickles)."""
+        return _kernels if self.kinematics == "small-slope" else _consistent
 
     # ------------------------------------------------------------------ sizes
     @property
