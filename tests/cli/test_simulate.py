@@ -77,6 +77,30 @@ def test_torque_and_modes_options(tmp_path):
     assert col["theta_1"][-1] > 0
 
 
+@pytest.mark.parametrize("method", ["radau", "dop853"])
+def test_method_and_kinematics_options(tmp_path, capsys, method):
+    out = tmp_path / "m.csv"
+    argv = [
+        "simulate", ARM, "--duration", "0.2", "--scenario", "paper", "--method",
+        method, "--kinematics", "consistent", "--sample-rate", "100", "--out",
+        str(out),
+    ]  # fmt: skip
+    assert main(argv) == 0
+    assert f"integrator: {method}-numba" in capsys.readouterr().out
+    meta = json.loads((tmp_path / "m.meta.json").read_text())
+    assert meta["integrator"] == f"{method}-numba"
+    assert meta["kinematics"] == "consistent"
+    header, data = _read(out)
+    col = {h: data[:, k] for k, h in enumerate(header)}
+    # the foreshortened, exactly rotated arm at the paper's release state: the tip
+    # x is that of the consistent model's own positions (second method: the model)
+    model = assemble_model(tekweme_two_link(), damping="paper", kinematics="consistent")
+    q0, _ = paper_initial_state(model)
+    tip0 = model.tip_position(q0)
+    assert col["tip_x"][0] == pytest.approx(tip0[0], rel=1e-9)
+    assert col["tip_y"][0] == pytest.approx(tip0[1], rel=1e-9)
+
+
 def test_torque_table_file(tmp_path):
     table = tmp_path / "u.csv"
     table.write_text("t,u_1,u_2\n0,0,0\n0.1,0.01,0\n0.2,0,0\n")
@@ -103,6 +127,8 @@ def test_torque_table_file(tmp_path):
         (["--duration", "1", "--damping", "viscous"], "damping"),
         (["--duration", "1", "--sample-rate", "0"], "--sample-rate"),
         (["--duration", "1", "--modes", "0"], "--modes"),
+        (["--duration", "1", "--method", "euler"], "--method"),
+        (["--duration", "1", "--kinematics", "exact"], "--kinematics"),
         (["--duration", "1", "--out", "/nonexistent-dir/run.csv"], "--out"),
         (["--duration", "1", "--plot", "/nonexistent-dir/run.png"], "--plot"),
     ],

@@ -18,6 +18,7 @@ import sys
 import traceback
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NoReturn
 
 from flexarm.exceptions import FlexarmError, ParameterError
 
@@ -64,9 +65,16 @@ def _subcommand_modules() -> dict[str, object]:
     return out
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line, like every other error."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"flexarm: error: {message} (see `{self.prog} --help`)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``flexarm`` argument parser with every available subcommand registered."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="flexarm",
         description="Planar multilink flexible robot arms with elastic joint-link "
         "couplings: link modes, dynamics, simulation.",

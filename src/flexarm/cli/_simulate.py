@@ -72,6 +72,21 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         "--atol", metavar="A", default=None, help="absolute tolerance (default 1e-10)"
     )
     parser.add_argument(
+        "--method",
+        choices=("auto", "radau", "dop853"),
+        default="auto",
+        help="integrator: radau (implicit Radau IIA, order 5, for damped stiff arms), "
+        "dop853 (explicit, order 8) or auto (default: chosen from the damping of the "
+        "upper spectrum)",
+    )
+    parser.add_argument(
+        "--kinematics",
+        choices=("small-slope", "consistent"),
+        default="small-slope",
+        help="small-slope (default, MODEL.md §3) or consistent: exact rotation of the "
+        "link-tip frames and axial foreshortening, second order in the slopes",
+    )
+    parser.add_argument(
         "--out",
         metavar="FILE.csv",
         help="write the samples as CSV (+ FILE.meta.json with units and settings); "
@@ -134,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
             ) from err
         arm = arm.with_modes(v.mode_count("--modes", int(k) if k.is_integer() else k))
     torque = parse_torque_spec(args.torque, arm.n_links)
-    model = assemble_model(arm, damping=args.damping)
+    model = assemble_model(arm, damping=args.damping, kinematics=args.kinematics)
     q0, qd0 = paper_initial_state(model) if args.scenario == "paper" else (None, None)
     out = Path(args.out) if args.out else None
     for flag, target in (("--out", out), ("--plot", args.plot)):
@@ -155,6 +170,7 @@ def run(args: argparse.Namespace) -> int:
             sample_rate=fs,
             rtol=rtol,
             atol=atol,
+            method=args.method,
             scenario=args.scenario,
             progress=True,
             out=out,

@@ -319,6 +319,7 @@ class Solution:
             "shafts": self.shafts,
             "held": list(self.held),
             "damping": self.damping,
+            "kinematics": self.model.kinematics,
             "torque": self.torque,
             "scenario": self.scenario,
             "integrator": self.method,
@@ -377,7 +378,7 @@ class Solution:
             f"arm {self.model.arm.name}: {self.n_links} links, modes "
             f"{list(self.model.modes_per_link)}, sigma = [{sig}] N m/rad",
             f"shafts: {self.shafts}; damping: {self.damping}; torque: {self.torque}; "
-            f"initial state: {self.scenario}",
+            f"initial state: {self.scenario}; kinematics: {self.model.kinematics}",
             f"integrator: {self.method}, rtol {self.rtol:g}, atol {self.atol:g}; "
             f"{self.n_steps} steps, {self.nfev} evaluations, {self.wall_time:.3f} s",
             f"{'ok' if self.success else 'FAILED'}: {self.message}; {self.t.size} "
