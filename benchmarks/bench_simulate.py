@@ -52,10 +52,14 @@ def best_of(
 def python_forward_dynamics() -> Callable[..., np.ndarray]:
     """``forward_dynamics`` with every kernel it calls replaced by its ``py_func``."""
     glb = dict(_kernels.forward_dynamics.py_func.__globals__)
-    glb["_assemble"] = _kernels._assemble.py_func
-    glb["_cholesky_solve"] = _kernels._cholesky_solve.py_func
-    f = _kernels.forward_dynamics.py_func
-    return types.FunctionType(f.__code__, glb, f.__name__)
+
+    def plain(name: str) -> Callable[..., object]:
+        f = getattr(_kernels, name).py_func
+        return types.FunctionType(f.__code__, glb, f.__name__)
+
+    for name in ("_assemble", "_cholesky_solve", "_solve_free"):
+        glb[name] = plain(name)
+    return plain("forward_dynamics")
 
 
 def scipy_baseline(

@@ -50,6 +50,13 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="frequencies only: skip the release-scenario simulations",
     )
+    parser.add_argument(
+        "--kinematics",
+        choices=("both", "small-slope", "consistent"),
+        default="both",
+        help="kinematics of the simulated release runs: small-slope (MODEL.md §3), "
+        "consistent (second order in the slopes) or both side by side (default)",
+    )
     parser.add_argument("--no-plot", action="store_true", help="do not draw the plot")
 
 
@@ -114,6 +121,11 @@ def run(args: argparse.Namespace) -> int:
         shafts=shafts,
         responses=not args.no_responses,
         duration=duration,
+        kinematics=(
+            ("small-slope", "consistent")
+            if args.kinematics == "both"
+            else (args.kinematics,)
+        ),
     )
     files = study.write(args.out, plot=not args.no_plot)
     elapsed = time.perf_counter() - start
@@ -131,7 +143,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"  modes per link for 1 %: {text(reach1)}; for 0.1 %: {text(reach01)}")
     for r in study.responses:
         print(
-            f"release, shafts {r.shafts}, {r.modes} modes: dominant "
+            f"release, shafts {r.shafts}, {r.modes} modes, {r.kinematics}, "
+            f"y1(l1) = {r.tip_deflection:g} m: dominant "
             f"{r.simulated_fit.dominant_frequency / (2 * math.pi):.5g} Hz vs FE "
             f"{r.reference_dominant / (2 * math.pi):.5g} Hz "
             f"({r.frequency_error:+.2%})"

@@ -54,7 +54,7 @@ import numba
 import numpy as np
 
 from flexarm._typing import FloatArray
-from flexarm.dynamics._kernels import KernelParams, _cholesky_solve
+from flexarm.dynamics._kernels import KernelParams, _solve_free
 from flexarm.dynamics.kinematics import slope_gram
 from flexarm.modal.link_modes import LinkModes
 
@@ -536,39 +536,6 @@ def model_terms(q, qd, params):
     g = np.zeros(N)
     _assemble(q, qd, params, M, h, g, True)
     return M, h, g
-
-
-@numba.njit(cache=True)
-def _solve_free(M, rhs, free):
-    """``qdd`` with ``M_ff qdd_f = rhs_f`` and ``qdd = 0`` on held coordinates.
-
-    The held-coordinate handling of :func:`flexarm.dynamics._kernels.forward_dynamics`;
-    ``M`` and ``rhs`` are overwritten. All NaN if ``M_ff`` is not positive definite.
-    """
-    N = rhs.shape[0]
-    nf = 0
-    for k in range(N):
-        if free[k]:
-            nf += 1
-    if nf == N:
-        return _cholesky_solve(M, rhs)
-    idx = np.empty(nf, np.int64)
-    c = 0
-    for k in range(N):
-        if free[k]:
-            idx[c] = k
-            c += 1
-    Mf = np.empty((nf, nf))
-    bf = np.empty(nf)
-    for s in range(nf):
-        bf[s] = rhs[idx[s]]
-        for t in range(nf):
-            Mf[s, t] = M[idx[s], idx[t]]
-    xf = _cholesky_solve(Mf, bf)
-    qdd = np.zeros(N)
-    for s in range(nf):
-        qdd[idx[s]] = xf[s]
-    return qdd
 
 
 @numba.njit(cache=True)

@@ -409,6 +409,40 @@ def _cholesky_solve(A, b):
 
 
 @numba.njit(cache=True)
+def _solve_free(M, rhs, free):
+    """``qdd`` with ``M_ff qdd_f = rhs_f`` and ``qdd = 0`` on held coordinates.
+
+    Held coordinates (``free[k]`` False) are constraints: their rows and columns
+    leave the system. ``M`` and ``rhs`` are overwritten. All NaN if ``M_ff`` is not
+    positive definite.
+    """
+    N = rhs.shape[0]
+    nf = 0
+    for k in range(N):
+        if free[k]:
+            nf += 1
+    if nf == N:
+        return _cholesky_solve(M, rhs)
+    idx = np.empty(nf, np.int64)
+    c = 0
+    for k in range(N):
+        if free[k]:
+            idx[c] = k
+            c += 1
+    Mf = np.empty((nf, nf))
+    bf = np.empty(nf)
+    for s in range(nf):
+        bf[s] = rhs[idx[s]]
+        for t in range(nf):
+            Mf[s, t] = M[idx[s], idx[t]]
+    xf = _cholesky_solve(Mf, bf)
+    qdd = np.zeros(N)
+    for s in range(nf):
+        qdd[idx[s]] = xf[s]
+    return qdd
+
+
+@numba.njit(cache=True)
 def forward_dynamics(q, qd, u, free, params):
     """Accelerations ``qdd`` [rad/s^2, m/s^2], shape (N,), of the free coordinates.
 
@@ -443,26 +477,4 @@ def forward_dynamics(q, qd, u, free, params):
         rhs[k] -= params.stiffness_diag[k] * q[k]
     for k in range(n):
         rhs[k] += u[k]
-    nf = 0
-    for k in range(N):
-        if free[k]:
-            nf += 1
-    if nf == N:
-        return _cholesky_solve(M, rhs)
-    idx = np.empty(nf, np.int64)
-    c = 0
-    for k in range(N):
-        if free[k]:
-            idx[c] = k
-            c += 1
-    Mf = np.empty((nf, nf))
-    bf = np.empty(nf)
-    for s in range(nf):
-        bf[s] = rhs[idx[s]]
-        for t in range(nf):
-            Mf[s, t] = M[idx[s], idx[t]]
-    xf = _cholesky_solve(Mf, bf)
-    qdd = np.zeros(N)
-    for s in range(nf):
-        qdd[idx[s]] = xf[s]
-    return qdd
+    return _solve_free(M, rhs, free)

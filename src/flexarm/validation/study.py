@@ -71,6 +71,13 @@ def _check_arm(arm: object) -> ArmDescription:
     return arm
 
 
+def _kinematics(kinematics: object) -> str:
+    from flexarm.dynamics.kinematics import kinematics_flags
+
+    kinematics_flags(kinematics)  # ParameterError if unknown
+    return str(kinematics)
+
+
 def _shafts(shafts: object) -> str:
     if shafts not in SHAFT_CASES:
         raise ParameterError(f"`shafts` must be 'free' or 'held'; got {shafts!r}")
@@ -246,6 +253,9 @@ class ResponseComparison:
         Initial ``y_1(l_1)`` [m].
     output : str
         The compared signal (an FE output name, e.g. ``"Tip displacement [m]"``).
+    kinematics : str
+        Kinematics of the simulated model (``"small-slope"``, MODEL.md §3, or
+        ``"consistent"``, second order in the slopes; see docs/dynamics.md).
     t : ndarray, shape (n_t,)
         Times [s].
     simulated, reference : ndarray, shape (n_t,)
@@ -266,6 +276,7 @@ class ResponseComparison:
     simulated_fit: SineFit
     reference_fit: SineFit
     reference_dominant: float
+    kinematics: str = "small-slope"
 
     @property
     def duration(self) -> float:
@@ -326,6 +337,7 @@ def response_comparison(
     n_elements: int = 32,
     n_sines: int = 3,
     tip_deflection: float = 0.01,
+    kinematics: str = "small-slope",
 ) -> ResponseComparison:
     """Simulate the paper's release scenario and compare it with the FE response.
 
@@ -356,6 +368,10 @@ def response_comparison(
         Initial ``y_1(l_1)`` [m]; the paper's 0.01 m by default. The FE response is
         linear; a smaller value shows how much of a difference is the simulation's
         nonlinearity (it shrinks as the amplitude squared).
+    kinematics : str, optional
+        Kinematics of the assumed-modes model: ``"small-slope"`` (MODEL.md §3) or
+        ``"consistent"`` (exact frame rotation and foreshortening; it removes the
+        free-shaft frequency shift that the small-slope kinematics give at 0.01 m).
 
     Returns
     -------
@@ -385,7 +401,7 @@ def response_comparison(
             f"`output` must be one of {sorted(fe.outputs)}; got {output!r}"
         )
 
-    model = assemble_model(arm.with_modes(m), damping="none")
+    model = assemble_model(arm.with_modes(m), damping="none", kinematics=kinematics)
     q0, qd0 = static_tip_deflection_state(model, link=0, deflection=tip_deflection)
     sol = simulate(model, T, q0=q0, qd0=qd0, shafts=case, t_eval=t, scenario="paper")
     simulated = _simulated_output(sol, output)
@@ -400,6 +416,7 @@ def response_comparison(
         simulated_fit=fit_sines(t, simulated, n_sines),
         reference_fit=fit_sines(t, reference, n_sines),
         reference_dominant=fe.dominant_frequency(output),
+        kinematics=model.kinematics,
     )
 
 
@@ -447,6 +464,7 @@ class ValidationStudy:
             {
                 "shafts": r.shafts,
                 "modes": r.modes,
+                "kinematics": r.kinematics,
                 "tip_deflection_m": r.tip_deflection,
                 "output": r.output,
                 "f_fe_hz": r.reference_dominant / (2 * math.pi),
@@ -513,14 +531,15 @@ class ValidationStudy:
             lines += [
                 "## Release scenario (MODEL.md §5), simulation vs FE",
                 "",
-                "| shafts | modes | y1(l1) [m] | output | f FE [Hz] | f sim [Hz] "
-                "| f err "
+                "| shafts | modes | kinematics | y1(l1) [m] | output | f FE [Hz] "
+                "| f sim [Hz] | f err "
                 "| peak err | phase diff at end [rad] | rms diff |",
-                "|---|---|---|---|---|---|---|---|---|---|",
+                "|---|---|---|---|---|---|---|---|---|---|---|",
             ]
             for r in self.responses:
                 lines.append(
-                    f"| {r.shafts} | {r.modes} | {r.tip_deflection:g} | {r.output} | "
+                    f"| {r.shafts} | {r.modes} | {r.kinematics} | "
+                    f"{r.tip_deflection:g} | {r.output} | "
                     f"{r.reference_dominant / (2 * math.pi):.5g} | "
                     f"{r.simulated_fit.dominant_frequency / (2 * math.pi):.5g} | "
                     f"{r.frequency_error:+.2e} | {r.amplitude_error:+.2e} | "
@@ -648,6 +667,7 @@ def validation_study(
     response_modes: Sequence[int] | None = None,
     duration: float = 5.0,
     small_amplitude: float | None = 1e-4,
+    kinematics: Sequence[str] = ("small-slope", "consistent"),
 ) -> ValidationStudy:
     """Frequency convergence and release responses of ``arm`` for each shaft case.
 
@@ -672,6 +692,10 @@ def validation_study(
         Also run the largest of the mode counts from a tip deflection this small
         [m] (linear regime): what remains of a difference at 0.01 m and vanishes
         here is the simulation's nonlinearity, not a modelling error. None: skip.
+    kinematics : sequence of str, optional
+        Kinematics of the simulated models at the paper's 0.01 m (each mode count);
+        by default MODEL.md's small-slope kinematics and the consistent option
+        side by side (the small-amplitude run uses the first).
 
     Returns
     -------
@@ -680,6 +704,9 @@ def validation_study(
     arm = _check_arm(arm)
     m_max = _check_modes_max(modes_max)
     cases = [_shafts(s) for s in shafts]
+    kinds = [_kinematics(k) for k in kinematics]
+    if not kinds:
+        raise ParameterError("`kinematics` must name at least one kinematics")
     freqs = {
         c: frequency_convergence(
             arm, shafts=c, modes_max=m_max, n_frequencies=n_frequencies
@@ -694,8 +721,13 @@ def validation_study(
                 if response_modes is None
                 else [_check_modes_max(m) for m in response_modes]
             )
-            for m in counts:
-                runs.append(response_comparison(arm, m, shafts=c, duration=duration))
+            for kin in kinds:
+                for m in counts:
+                    runs.append(
+                        response_comparison(
+                            arm, m, shafts=c, duration=duration, kinematics=kin
+                        )
+                    )
             if small_amplitude is not None:
                 runs.append(
                     response_comparison(
@@ -704,6 +736,7 @@ def validation_study(
                         shafts=c,
                         duration=duration,
                         tip_deflection=small_amplitude,
+                        kinematics=kinds[0],
                     )
                 )
     return ValidationStudy(arm=arm, frequencies=freqs, responses=runs)
