@@ -14,6 +14,7 @@ from flexarm.description import ArmDescription, FlexibleLink, Joint, TipPayload
 from flexarm.exceptions import ParameterError
 from flexarm.validation.arm_fe import arm_fe_model, arm_modes_fe
 from flexarm.validation.fe_response import (
+    _pencil_poles,
     fe_response,
     fit_sines,
     paper_initial_displacement,
@@ -126,30 +127,90 @@ def test_modal_damping_decays_a_single_mode_as_the_damped_oscillator():
     )
 
 
-@settings(max_examples=8, deadline=None)
+RECORD = 5.0  # record length of the synthetic signals [s]
+CYCLE = 2.0 * math.pi / RECORD  # one cycle per record [rad/s]
+
+
+def sine_sum_std(t, omega, amps, psi, sigma):
+    """Cramer-Rao standard deviations for white noise ``sigma`` on the fit's model.
+
+    Source: linearised least squares, ``cov = sigma^2 (J^T J)^-1`` with ``J`` the
+    Jacobian of ``c0 + c1 t + c2 t^2 + sum_k A_k cos(w_k (t - T) + psi_k)`` at the
+    true parameters. Returns (offset, slope, amplitudes, phases at T, frequencies).
+    """
+    cols = [np.ones_like(t), t, t * t]
+    for a, w, p in zip(amps, omega, psi, strict=True):
+        arg = w * (t - RECORD) + p
+        cols += [np.cos(arg), -a * np.sin(arg), -a * (t - RECORD) * np.sin(arg)]
+    J = np.column_stack(cols)
+    std = sigma * np.sqrt(np.diag(np.linalg.inv(J.T @ J)))
+    return std[0], std[1], std[3::3], std[4::3], std[5::3]
+
+
+def assert_within(actual, expected, exact_tol, std):
+    """``|actual - expected| <= exact_tol + 6 std`` elementwise (round-off + noise)."""
+    err = np.abs(np.asarray(actual) - np.asarray(expected))
+    bound = np.asarray(exact_tol) + 6.0 * np.asarray(std)
+    assert np.all(err <= bound), f"error {err} > bound {bound}"
+
+
+@settings(max_examples=20, deadline=None)
 @given(
-    w=st.lists(st.floats(3.0, 300.0), min_size=2, max_size=2, unique=True),
-    amps=st.lists(st.floats(0.2, 2.0), min_size=2, max_size=2),
-    phases=st.lists(st.floats(-3.0, 3.0), min_size=2, max_size=2),
+    w_low=st.one_of(st.floats(2.0 * CYCLE, 6.0 * CYCLE), st.floats(2.0 * CYCLE, 250.0)),
+    gap=st.one_of(st.floats(0.8 * CYCLE, 3.0 * CYCLE), st.floats(0.8 * CYCLE, 50.0)),
+    amp=st.floats(0.2, 2.0),
+    log_ratio=st.floats(-1.0, 1.0),
+    psi=st.lists(st.floats(-math.pi, math.pi), min_size=2, max_size=2),
+    slope=st.floats(-0.5, 0.5),
+    sigma=st.sampled_from([0.0, 1e-3, 1e-2]),
+    seed=st.integers(0, 2**32 - 1),
 )
-def test_fit_sines_recovers_known_sinusoids(w, amps, phases):
-    # Source: a synthetic signal with known frequencies (exact answer).
-    w = sorted(w)
-    if w[1] / w[0] < 1.15:
-        w[1] = 1.15 * w[0]
-    t = np.linspace(0.0, 5.0, 1501)
-    y = 0.3 + sum(
-        a * np.cos(wk * t + p) for a, wk, p in zip(amps, w, phases, strict=True)
-    )
+def test_fit_sines_recovers_known_sinusoids(
+    w_low, gap, amp, log_ratio, psi, slope, sigma, seed
+):
+    # Source: a synthetic signal with known frequencies (exact answer), down to 2
+    # cycles per record, 0.8 cycles apart, amplitude ratios up to 10, no omega0.
+    # Noise-free: recovered to round-off (observed <= 4e-11 relative over 1000
+    # random cases, 1e-9 asserted); with white noise: within 6 Cramer-Rao standard
+    # deviations (observed <= 4.5 over 1300 cases at sigma 1e-3 and 1e-2; and
+    # 4200 hypothesis examples of this test passed with 14 seeds).
+    w = np.array([w_low, w_low + gap])
+    amps = np.array([amp, amp * 10.0**log_ratio])
+    t = np.linspace(0.0, RECORD, 1501)
+    y = 0.3 + slope * t
+    for a, wk, p in zip(amps, w, psi, strict=True):
+        y = y + a * np.cos(wk * (t - RECORD) + p)
+    y = y + sigma * np.random.default_rng(seed).standard_normal(t.size)
     fit = fit_sines(t, y, 2)
+    s_off, s_slope, s_amp, s_psi, s_w = sine_sum_std(t, w, amps, psi, sigma)
     order = np.argsort(fit.omega)
-    np.testing.assert_allclose(fit.omega[order], w, rtol=1e-8)
-    np.testing.assert_allclose(fit.amplitude[order], amps, rtol=1e-7)
-    assert fit.offset == pytest.approx(0.3, abs=1e-8)
+    assert_within(fit.omega[order], w, 1e-9 * w, s_w)
+    assert_within(fit.amplitude[order], amps, 1e-9 * amps, s_amp)
+    phase_err = [
+        math.remainder(wk * RECORD + pk - qk, 2.0 * math.pi)
+        for wk, pk, qk in zip(fit.omega[order], fit.phase[order], psi, strict=True)
+    ]
+    assert_within(phase_err, 0.0, 1e-9, s_psi)
+    assert_within(fit.offset, 0.3, 1e-9, s_off)
+    assert_within(fit.trend, slope, 1e-9, s_slope)
     k = int(np.argmax(amps))
-    expected_phase = math.remainder(w[k] * 5.0 + phases[k], 2 * math.pi)
-    if abs(amps[0] - amps[1]) > 0.05:
-        assert fit.phase_at(5.0) == pytest.approx(expected_phase, abs=1e-6)
+    if abs(amps[1] - amps[0]) > 1e-6 + 6.0 * (s_amp[0] + s_amp[1]):
+        # the dominant component comes first
+        assert_within(fit.dominant_frequency, w[k], 1e-9 * w[k], s_w[k])
+        err = math.remainder(fit.phase_at(RECORD) - psi[k], 2.0 * math.pi)
+        assert_within(err, 0.0, 1e-9, s_psi[k])
+
+
+def test_fit_sines_close_slow_pair_without_initial_frequencies():
+    # Source: a synthetic signal, 3.0 and 4.0 rad/s over 5 s (2.4 and 3.2 cycles,
+    # closer than two FFT bins, where the FFT start alone converged elsewhere).
+    t = np.linspace(0.0, 5.0, 1501)
+    y = 0.3 + np.cos(3.0 * t + 0.3) + 0.7 * np.cos(4.0 * t - 1.0)
+    fit = fit_sines(t, y, 2)
+    np.testing.assert_allclose(fit.omega, [3.0, 4.0], rtol=1e-10)
+    np.testing.assert_allclose(fit.amplitude, [1.0, 0.7], rtol=1e-10)
+    np.testing.assert_allclose(fit.phase, [0.3, -1.0], atol=1e-9)
+    assert fit.rms_residual < 1e-10
 
 
 def test_fit_sines_close_pair_with_initial_frequencies():
@@ -161,6 +222,34 @@ def test_fit_sines_close_pair_with_initial_frequencies():
     order = np.argsort(fit.omega)
     np.testing.assert_allclose(fit.omega[order], [3.0, 3.5], rtol=1e-8)
     np.testing.assert_allclose(fit.amplitude[order], [1.0, 0.7], rtol=1e-7)
+
+
+@pytest.mark.parametrize(
+    ("omega", "decay", "amps"),
+    [
+        # the slow close pair of the FFT-start failure: 2.4 and 3.2 cycles per 5 s
+        ([3.0, 4.0], [0.0, 0.0], [1.0, 0.7]),
+        # a damped pair 0.72 cycles per record apart, and a weak fast component
+        ([7.0, 7.9, 40.0], [0.3, 0.1, 0.0], [1.0, 0.5, 0.05]),
+        # amplitude ratio 10, the weak component at 3.5 cycles per record
+        ([25.0, 2.0 * CYCLE * 1.75], [0.0, 0.0], [2.0, 0.2]),
+    ],
+)
+def test_pencil_estimate_finds_known_poles(omega, decay, amps):
+    # Source: a synthetic signal sum_k A_k e^{-d_k t} cos(w_k t + p_k) plus a
+    # quadratic trend; the subspace estimate is exact for it (up to round-off).
+    t = np.linspace(0.0, 5.0, 1501)
+    y = 0.2 + 0.1 * t - 0.02 * t * t
+    for k, (w, d, a) in enumerate(zip(omega, decay, amps, strict=True)):
+        y = y + a * np.exp(-d * t) * np.cos(w * t + 0.7 * k - 1.0)
+    w_min = 1.5 * CYCLE
+    est_w, est_d = _pencil_poles(t, y, len(omega), w_min)
+    # strongest (root-mean-square over the record) first, as listed
+    np.testing.assert_allclose(est_w, omega, rtol=1e-8)
+    np.testing.assert_allclose(est_d, decay, atol=1e-8)
+    # fewer poles asked for: the strongest ones
+    est_w1, _ = _pencil_poles(t, y, 1, w_min)
+    np.testing.assert_allclose(est_w1, omega[:1], rtol=1e-8)
 
 
 def test_errors():

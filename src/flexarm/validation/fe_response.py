@@ -295,8 +295,8 @@ def _fft_peaks(t: FloatArray, y: FloatArray, count: int, w_min: float) -> FloatA
     return np.asarray(freqs[idx], dtype=float)
 
 
-_PENCIL_ROWS_MAX = 2048  # Hankel rows (window length) of the subspace estimate
-_PENCIL_COLS_MAX = 128  # Hankel columns kept (evenly spread over the record)
+_PENCIL_ROWS_MAX = 1024  # Hankel rows (window length) of the subspace estimate
+_PENCIL_COLS_MAX = 2048  # Hankel columns kept (evenly spread over the record)
 
 
 def _pencil_poles(
@@ -317,7 +317,11 @@ def _pencil_poles(
     of the trend. A real signal gives a real ``Phi``, hence conjugate pairs; the
     poles with ``Im z > 0`` and frequency above ``w_min`` are ranked by the
     root-mean-square size of their component in a linear least-squares fit of
-    ``y`` (trend plus all poles).
+    ``y`` (trend plus all poles). ``L = n_t / 2`` (at most 1024) rows; ``W``
+    from a randomised range finder over all columns (at most 2048, evenly
+    spread), which averages white noise; the model order is the number of
+    singular values clear of round-off and of the noise (at least ``2 count``,
+    at most ``2 count + 8``).
 
     Parameters
     ----------
@@ -341,24 +345,34 @@ def _pencil_poles(
     dt = float(t[-1] - t[0]) / (n - 1)
     rows = min(n // 2, _PENCIL_ROWS_MAX)
     n_cols = n - rows + 1
-    cols = np.unique(np.linspace(0, n_cols - 1, min(n_cols, _PENCIL_COLS_MAX)).round())
-    H = y[np.arange(rows)[:, None] + cols.astype(int)[None, :]]
+    cols = np.linspace(0, n_cols - 1, min(n_cols, _PENCIL_COLS_MAX)).round()
+    H = y[np.arange(rows)[:, None] + np.unique(cols).astype(int)[None, :]]
     u = np.linspace(-1.0, 1.0, rows)
     Q, _ = np.linalg.qr(np.column_stack([np.ones(rows), u, u * u]))
-    U, sv, _ = np.linalg.svd(H - Q @ (Q.T @ H), full_matrices=False)
+    H -= Q @ (Q.T @ H)
     empty = np.zeros(0)
-    if sv.size == 0 or sv[0] == 0.0:
+    cap = min(2 * (count + 4), rows - 4)
+    if cap < 1 or not np.any(H):
         return empty, empty
-    # model order: the singular values above round-off and above the noise plateau
-    floor = max(1e-10 * sv[0], 5.0 * float(np.median(sv[sv.size // 2 :])))
-    order = max(2 * count, int(np.count_nonzero(sv > floor)))
-    order = min(order, 2 * (count + 4), sv.size, rows - 4)
-    if order < 1:
-        return empty, empty
+    # leading left singular vectors of H: randomised range finder with two power
+    # iterations (Halko, Martinsson & Tropp, SIAM Review 53, 2011), fixed seed;
+    # all columns are used, which averages the noise
+    width = min(2 * cap + 16, H.shape[1], rows)
+    X = H @ np.random.default_rng(0).standard_normal((H.shape[1], width))
+    for _ in range(2):
+        X, _ = np.linalg.qr(X)
+        X = H @ (H.T @ X)
+    X, _ = np.linalg.qr(X)
+    Us, sv, _ = np.linalg.svd(X.T @ H, full_matrices=False)
+    U = X @ Us
+    # model order: the singular values above round-off and clear of the noise
+    # (the trailing values of the sketch are the largest noise values)
+    floor = max(1e-10 * sv[0], 2.0 * float(np.median(sv[width // 2 :])))
+    order = min(max(2 * count, int(np.count_nonzero(sv > floor))), cap, sv.size)
     B = np.column_stack([Q, U[:, :order]])
     Phi, *_ = np.linalg.lstsq(B[:-1], B[1:], rcond=None)
-    z = np.linalg.eigvals(Phi[3:, 3:])
-    z = z[np.abs(z) > 0.0]
+    z = np.linalg.eigvals(Phi[3:, 3:]).astype(complex)  # real dtype if all real
+    z = z[np.isfinite(z) & (np.abs(z) > 0.0)]
     # component sizes: each pole column scaled to peak 1 (at the start if decaying,
     # at the end if growing) and then to unit norm
     k = np.arange(n)
@@ -402,13 +416,16 @@ def fit_sines(
 
     Variable projection: for trial frequencies the amplitudes follow by linear
     least squares; the frequencies are refined by :func:`scipy.optimize.least_squares`.
-    Without ``omega0`` two starts are refined and the fit with the smaller residual
-    is kept: a subspace (ESPRIT) estimate of the strongest poles of the signal with
-    the trend's poles deflated, exact for an exact sum of sinusoids however close
-    or slow (completed by FFT peaks if it finds fewer than ``n_sines``), and the
-    largest peaks of a Hann-windowed, zero-padded FFT of the detrended signal.
-    Frequencies are kept above 1.5 cycles per record (slower motion, e.g. a
-    mechanism drifting, goes into the trend).
+    Without ``omega0`` several starts are refined and the fit with the smallest
+    residual is kept: a subspace (ESPRIT) estimate of the strongest poles with the
+    trend's poles deflated (exact to round-off for a noise-free sum of sinusoids,
+    also for close or slow pairs; completed by FFT peaks if it finds fewer than
+    ``n_sines``); the largest
+    peaks of a Hann-windowed, zero-padded FFT of the detrended signal; and, if the
+    residual is not at round-off, the best fit with its weakest component replaced
+    by the strongest one left in the residual (a weak component masked by a strong
+    neighbour). Frequencies are kept above 1.5 cycles per record (slower motion,
+    e.g. a mechanism drifting, goes into the trend).
 
     Parameters
     ----------
@@ -483,20 +500,30 @@ def fit_sines(
         coef -= scipy.linalg.cho_solve(factor, A.T @ r)
         return A @ coef - yy
 
-    fits = []
-    for g in starts:
-        guess = np.maximum(g, 1.0001 * w_min)
-        fits.append(
-            scipy.optimize.least_squares(
-                residual,
-                guess,
-                x_scale=guess,
-                bounds=(w_min, np.inf),
-                xtol=1e-14,
-                ftol=1e-14,
-            )
+    def refine(start: FloatArray) -> scipy.optimize.OptimizeResult:
+        guess = np.maximum(start, 1.0001 * w_min)
+        return scipy.optimize.least_squares(
+            residual,
+            guess,
+            x_scale=guess,
+            bounds=(w_min, np.inf),
+            xtol=1e-14,
+            ftol=1e-14,
         )
-    best = min(fits, key=lambda sol: float(sol.cost))
+
+    best = min((refine(g) for g in starts), key=lambda sol: float(sol.cost))
+    rms = float(np.sqrt(np.mean(best.fun**2)))
+    if omega0 is None and best.x.size >= 2 and rms > 1e-9 * float(np.std(yy)):
+        # deflation start: the strongest component left in the residual replaces
+        # the weakest fitted one (a weak component masked by a strong neighbour)
+        coef, *_ = np.linalg.lstsq(design(best.x), yy, rcond=None)
+        kept = best.x[np.argsort(np.hypot(coef[3::2], coef[4::2]))[::-1][:-1]]
+        found, _ = _pencil_poles(tt, -best.fun, 1, w_min)
+        for w_new in np.concatenate([found, _fft_peaks(tt, -best.fun, 1, w_min)]):
+            if np.all(np.abs(kept - w_new) > math.pi / span):
+                sol = refine(np.append(kept, w_new))
+                if sol.cost < best.cost:
+                    best = sol
     w = np.abs(best.x)
     coef, *_ = np.linalg.lstsq(design(w), yy, rcond=None)
     c, s = coef[3::2], coef[4::2]
