@@ -57,7 +57,11 @@ def warm_simulation_kernels() -> None:
     q0, qd0 = static_tip_deflection_state(model, link=0, deflection=1e-3)
     for shafts in ("held", "free"):
         whole_arm_modes(model, shafts=shafts)
-        simulate(model, 0.01, q0=q0, qd0=qd0, shafts=shafts, sample_rate=1000.0)
+        for method in ("radau", "dop853"):  # method="auto" may take either
+            simulate(
+                model, 0.01, q0=q0, qd0=qd0, shafts=shafts, sample_rate=1000.0,
+                method=method,
+            )  # fmt: skip
         simulate(
             model, 0.01, q0=q0, qd0=qd0, shafts=shafts, t_eval=np.linspace(0, 0.01, 5)
         )

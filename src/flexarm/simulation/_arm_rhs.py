@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import types
 from functools import cache
-from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -55,7 +54,7 @@ def kinetic_energies(q, qd, params):  # pragma: no cover - compiled
 
 
 @cache
-def compiled(kernels: ModuleType = _kernels) -> dict[str, Any]:
+def compiled(kernels: types.ModuleType = _kernels) -> dict[str, Any]:
     """The jitted, disk-cached ``arm_rhs`` and ``kinetic_energies`` of ``kernels``.
 
     ``kernels`` is a module with ``forward_dynamics(q, qd, u, free, params)`` and

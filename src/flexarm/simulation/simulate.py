@@ -3,10 +3,11 @@
 Built-in (piecewise-linear) torques run in a compiled integrator around the
 model's numba kernel (``model.kernels.forward_dynamics``: MODEL.md's small-slope
 kinematics by default), with the torque evaluated inside the kernel: the implicit
-Radau IIA method (:mod:`flexarm.simulation.radau`, the default, for the stiffness
-that the high assumed modes bring) or the explicit
-DOP853 (:mod:`flexarm.simulation.integrate`). A Python callable ``u(t, q, qd)``
-falls back to SciPy's ``Radau`` or ``DOP853`` stepping the same jitted kernel.
+Radau IIA method (:mod:`flexarm.simulation.radau`), for the stiffness that the high
+assumed modes bring, or the explicit DOP853 (:mod:`flexarm.simulation.integrate`);
+``method="auto"`` chooses (:func:`choose_method`). A Python callable
+``u(t, q, qd)`` falls back to SciPy's ``Radau`` or ``DOP853`` stepping the same
+jitted kernel.
 """
 
 from __future__ import annotations
@@ -296,10 +297,12 @@ def simulate(
         report = progress
     chunks = (100 if report is not None else 1) if n_chunks is None else int(n_chunks)
     y0 = np.concatenate([qv, qdv])
-    rtol_f = float(rtol) if isinstance(rtol, int | float) else rtol
     if kind == "auto":
-        ok = isinstance(rtol_f, float) and 0.0 < rtol_f < 1.0
-        kind = choose_method(model, free, qv, T, rtol_f) if ok else "dop853"
+        try:
+            r = float(rtol)
+        except (TypeError, ValueError):
+            r = math.nan  # the integrator reports the bad tolerance
+        kind = choose_method(model, free, qv, T, r) if 0.0 < r < 1.0 else "dop853"
     t_wall = time.perf_counter()
     try:
         if isinstance(u_in, TorqueTable):
