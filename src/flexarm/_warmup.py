@@ -57,14 +57,15 @@ def warm_simulation_kernels() -> None:
     q0, qd0 = static_tip_deflection_state(model, link=0, deflection=1e-3)
     for shafts in ("held", "free"):
         whole_arm_modes(model, shafts=shafts)
-        for method in ("radau", "dop853"):  # method="auto" may take either
-            simulate(
-                model, 0.01, q0=q0, qd0=qd0, shafts=shafts, sample_rate=1000.0,
-                method=method,
-            )  # fmt: skip
+        # the study's damped 10 s runs take Radau (simulate's method="auto")
         simulate(
-            model, 0.01, q0=q0, qd0=qd0, shafts=shafts, t_eval=np.linspace(0, 0.01, 5)
-        )
+            model, 0.01, q0=q0, qd0=qd0, shafts=shafts, sample_rate=1000.0,
+            method="radau",
+        )  # fmt: skip
+        simulate(
+            model, 0.01, q0=q0, qd0=qd0, shafts=shafts, t_eval=np.linspace(0, 0.01, 5),
+            method="radau",
+        )  # fmt: skip
 
 
 def start_background_warmup() -> subprocess.Popen[bytes] | None:

@@ -181,7 +181,8 @@ def release_run(
         sample_rate=1.0 / sample_time,
         scenario="paper",
     )
-    # The first milliseconds, finely sampled (a second, short run of the same problem).
+    # The first milliseconds, finely sampled (a second, short run of the same problem,
+    # by the same integrator: one compiled integrator serves the whole study).
     t_end = min(EARLY_WINDOWS[-1], duration)
     early_sol = simulate(
         model,
@@ -191,6 +192,7 @@ def release_run(
         shafts=shafts,
         t_eval=np.linspace(0.0, t_end, 201),
         scenario="paper",
+        method=sol.method.removesuffix("-numba"),
     )
     n = model.n_links
     m1 = model.modes_per_link[0]
