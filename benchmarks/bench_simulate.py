@@ -193,16 +193,17 @@ def bench_b() -> list[str]:
     return lines
 
 
-def bench_c(duration: float = 0.2, max_n: int = 6, max_m: int = 6) -> list[str]:
-    """(c) cost of one simulated second, n links x m modes (held shafts)."""
+def bench_c(duration: float = 2.0, max_n: int = 6, max_m: int = 6) -> list[str]:
+    """(c) cost of one simulated second, n links x m modes (held shafts, auto)."""
     lines = [
-        f"(c) wall time per simulated second [s] (and us per evaluation), "
-        f"{duration:g} s of link 1 released from 0.01 m, shafts held, paper damping, "
-        f"rtol {RTOL:g}",
-        "  n \\ m " + "".join(f"{m:>17d}" for m in range(1, max_m + 1)),
+        f"(c) wall time per simulated second [s] (and the integrator auto took: r = "
+        f"radau, d = dop853), {duration:g} s of link 1 released from 0.01 m, shafts "
+        f"held, paper damping, rtol {RTOL:g}",
+        "  n \\ m " + "".join(f"{m:>12d}" for m in range(1, max_m + 1)),
     ]
     warm = assemble_model(chain_arm(1, 1), damping="paper")
-    simulate(warm, 0.01, q0=paper_initial_state(warm)[0])  # load the integrator
+    for method in ("radau", "dop853"):  # load both integrators
+        simulate(warm, 0.01, q0=paper_initial_state(warm)[0], method=method)
     for n in range(1, max_n + 1):
         row = f"  {n:5d} "
         for m in range(1, max_m + 1):
@@ -215,7 +216,7 @@ def bench_c(duration: float = 0.2, max_n: int = 6, max_m: int = 6) -> list[str]:
                 repeats=1,
                 warm_up=False,
             )  # fmt: skip
-            row += f"  {wall / duration:7.3f} ({wall / sol.nfev * 1e6:5.1f})"
+            row += f"  {wall / duration:8.4f} {sol.method[0]}"
         lines.append(row)
     return lines
 
