@@ -136,6 +136,25 @@ def test_release_scenario_free_is_linear_at_small_amplitude():
     assert abs(small.frequency_error) < 1e-3
 
 
+@pytest.mark.parametrize(
+    "sigma", [150.0, pytest.param(3000.0, marks=pytest.mark.slow), math.inf]
+)
+def test_release_scenario_free_matches_fe_with_consistent_kinematics(sigma):
+    # Source: FE modal superposition of the same release (MODEL.md §5), shafts free,
+    # the converged 3 modes per link, the paper's 0.01 m. Requirement: dominant tip
+    # frequency within 1 %. With kinematics consistent to second order in the slopes
+    # the remaining shift is geometric nonlinearity, measured 1e-4..5e-4
+    # (docs/validation.md §3); MODEL.md's small-slope kinematics are 3-11 % off here.
+    arm = table1(sigma)
+    cmp = response_comparison(arm, 3, shafts="free", kinematics="consistent")
+    assert cmp.kinematics == "consistent"
+    assert abs(cmp.frequency_error) < 1e-3
+    assert abs(cmp.amplitude_error) < 1e-2
+    assert cmp.rms_difference < 1e-2
+    small_slope = response_comparison(arm, 3, shafts="free")
+    assert abs(small_slope.frequency_error) > 1e-2
+
+
 def test_modes_to_reach_on_a_synthetic_table():
     # Source: hand-made errors; the answer is read off by eye.
     conv = FrequencyConvergence(
@@ -191,3 +210,7 @@ def test_bad_response_input():
         response_comparison(table1(150.0), 2, duration=-1.0)
     with pytest.raises(ParameterError, match="`output`"):
         response_comparison(table1(150.0), 2, duration=0.1, output="Tip angle [rad]")
+    with pytest.raises(ParameterError, match="`kinematics`"):
+        response_comparison(table1(150.0), 2, duration=0.1, kinematics="exact")
+    with pytest.raises(ParameterError, match="`kinematics`"):
+        validation_study(table1(150.0), modes_max=1, kinematics=("linear",))
