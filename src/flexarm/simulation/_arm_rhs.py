@@ -62,7 +62,8 @@ def compiled(kernels: types.ModuleType = _kernels) -> dict[str, Any]:
     """
     from flexarm.simulation.integrate import jit_cached
 
-    deps = tuple(dict.fromkeys((kernels.__file__, _kernels.__file__, __file__)))
+    files = (str(kernels.__file__), str(_kernels.__file__), __file__)
+    deps = tuple(dict.fromkeys(files))
     glb = dict(globals())
     glb["forward_dynamics"] = kernels.forward_dynamics
     glb["mass_matrix"] = kernels.mass_matrix

@@ -100,7 +100,10 @@ def radau_coefficients() -> RadauCoefficients:
     s6 = math.sqrt(6.0)
     c = np.array([(4.0 - s6) / 10.0, (4.0 + s6) / 10.0, 1.0])
     V = np.vander(c, 3, increasing=True)  # V[i, k] = c_i^k, k = 0..2
-    A = np.linalg.solve(V.T, (c[:, None] ** np.arange(1, 4) / np.arange(1, 4)).T).T
+    A = np.asarray(
+        np.linalg.solve(V.T, (c[:, None] ** np.arange(1, 4) / np.arange(1, 4)).T).T,
+        dtype=np.float64,
+    )
     b = A[-1].copy()  # stiffly accurate: b = last row of A
     lam, vec = np.linalg.eig(np.linalg.inv(A))
     k_real = int(np.argmin(np.abs(lam.imag)))
