@@ -280,6 +280,24 @@ def _newton(
     return converged, it + 1, rate
 
 
+def _newton_start(Z, Q, c, h, h_old, have_poly):  # pragma: no cover - compiled
+    """Stage increments ``Z`` (3, n) from the last step's interpolant ``Q`` (n, 3).
+
+    ``Z_i = u(t + c_i h) - y`` with ``u`` the previous step's collocation polynomial
+    (of step ``h_old``, ending at ``y``); zero without one.
+    """
+    n = Z.shape[1]
+    for i in range(3):
+        if not have_poly:
+            for k in range(n):
+                Z[i, k] = 0.0
+            continue
+        x = 1.0 + c[i] * h / h_old
+        for k in range(n):
+            at_x = x * (Q[k, 0] + x * (Q[k, 1] + x * Q[k, 2]))
+            Z[i, k] = at_x - (Q[k, 0] + Q[k, 1] + Q[k, 2])
+
+
 def _predict_factor(h_abs, h_old, err, err_old):  # pragma: no cover - compiled
     """Gustafsson's predictive step-size factor (before the safety factor)."""
     if err_old < 0.0 or h_old <= 0.0 or err == 0.0:
@@ -394,18 +412,7 @@ def _radau_chunk(
             h = t_new - t
             h_abs = h
             # Newton start: the previous step's collocation polynomial, extrapolated
-            if have_poly:
-                for i in range(3):
-                    x = 1.0 + c[i] * h / h_old
-                    for k in range(n):
-                        Z[i, k] = (
-                            x * (Q[k, 0] + x * (Q[k, 1] + x * Q[k, 2]))
-                            - Q[k, 0] - Q[k, 1] - Q[k, 2]
-                        )  # fmt: skip
-            else:
-                for i in range(3):
-                    for k in range(n):
-                        Z[i, k] = 0.0
+            _newton_start(Z, Q, c, h, h_old, have_poly)
             for k in range(n):
                 scale[k] = atol + abs(y[k]) * rtol
             converged = False
@@ -427,18 +434,7 @@ def _radau_chunk(
                 njev += 1
                 jac_current = True
                 lu_valid = False
-                if have_poly:  # restart the iteration from the extrapolation
-                    for i in range(3):
-                        x = 1.0 + c[i] * h / h_old
-                        for k in range(n):
-                            Z[i, k] = (
-                                x * (Q[k, 0] + x * (Q[k, 1] + x * Q[k, 2]))
-                                - Q[k, 0] - Q[k, 1] - Q[k, 2]
-                            )  # fmt: skip
-                else:
-                    for i in range(3):
-                        for k in range(n):
-                            Z[i, k] = 0.0
+                _newton_start(Z, Q, c, h, h_old, have_poly)  # restart the iteration
             if not converged:
                 nonfinite = rate == -2.0
                 h_abs *= 0.5
@@ -677,6 +673,7 @@ def make_radau(
             "_fd_jacobian",
             "_factor_systems",
             "_newton",
+            "_newton_start",
             "_predict_factor",
             "_radau_start",
             "_radau_chunk",
