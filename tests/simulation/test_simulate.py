@@ -86,6 +86,21 @@ def test_auto_method_follows_the_damping_of_the_upper_spectrum(undamped):
     assert simulate(damped, 2.0, q0=q0, sample_rate=10).method == "radau-numba"
 
 
+def test_named_scenario_sets_the_initial_state(undamped):
+    # scenario="paper" without q0/qd0 starts from MODEL.md §5's release state
+    sol = simulate(undamped, 0.05, scenario="paper", shafts="held", sample_rate=100)
+    q0, qd0 = paper_initial_state(undamped)
+    np.testing.assert_array_equal(sol.q[:, 0], q0)
+    np.testing.assert_array_equal(sol.qd[:, 0], qd0)
+    assert sol.tip_deflection.max() > 0.0
+    assert sol.scenario == "paper"
+    with pytest.raises(ParameterError, match="`scenario`"):
+        simulate(undamped, 0.05, scenario="earthquake")
+    # with q0 given, the name is only a label
+    lab = simulate(undamped, 0.05, q0=0.5 * q0, scenario="half", sample_rate=100)
+    np.testing.assert_array_equal(lab.q[:, 0], 0.5 * q0)
+
+
 def test_held_shafts_stay_put_and_free_shafts_move(undamped):
     q0, qd0 = paper_initial_state(undamped)
     held = simulate(undamped, 1.0, q0=q0, qd0=qd0, shafts="held")

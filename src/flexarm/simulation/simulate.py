@@ -234,7 +234,10 @@ def simulate(
         (:func:`choose_method`). Both control the same local error (``rtol``,
         ``atol``); ``Solution.method`` tells which ran.
     scenario : str, optional
-        Name of the initial condition for reports (default ``"rest"`` or ``"custom"``).
+        Named initial condition (:data:`flexarm.simulation.SCENARIOS`): ``"paper"``
+        (MODEL.md §5: link 1 bent statically to a 0.01 m tip deflection, released)
+        or ``"rest"``; used when ``q0`` and ``qd0`` are not given, else only the
+        label of the run in reports (default ``"rest"`` or ``"custom"``).
     progress : bool or callable
         ``True``: a progress bar on stderr if it is a terminal and the run takes
         over a second; a callable gets the simulated time reached.
@@ -273,6 +276,15 @@ def simulate(
     n, N = model.n_links, model.n_q
     held = _held_flags(shafts, n)
     free = np.ascontiguousarray(model.free_mask(held))
+    if scenario is not None and q0 is None and qd0 is None:
+        from flexarm.simulation.scenarios import SCENARIOS
+
+        if scenario not in SCENARIOS:
+            raise ParameterError(
+                f"`scenario` must be one of {', '.join(SCENARIOS)} (or give q0, qd0); "
+                f"got {scenario!r}"
+            )
+        q0, qd0 = SCENARIOS[scenario](model)
     qv = _initial("q0", q0, N)
     qdv = _initial("qd0", qd0, N)
     if np.any(qdv[~free] != 0.0):
