@@ -37,7 +37,7 @@ import types
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 import numba
 import numpy as np
@@ -701,6 +701,13 @@ def make_integrator(
         if cache:
             suffix = f"{suffix}_{_fingerprint(rhs, depends)}"
         for name in ("_rms", "_initial_step", "_start", "_dop853_chunk"):
-            glb[name] = numba.njit(cache=cache)(_clone(_NAMESPACE[name], glb, suffix))
+            # the helpers are inlined into _start: one fewer function links the
+            # (large) model kernel, which shortens compilation
+            inline: Literal["always", "never"] = (
+                "always" if name in ("_rms", "_initial_step") else "never"
+            )
+            glb[name] = numba.njit(cache=cache, inline=inline)(
+                _clone(_NAMESPACE[name], glb, suffix)
+            )
         _COMPILED[key] = Integrator(glb["_start"], glb["_dop853_chunk"])
     return _COMPILED[key]

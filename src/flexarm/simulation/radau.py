@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from functools import cache
-from typing import Any, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 import numba
 import numpy as np
@@ -646,6 +646,10 @@ class RadauIntegrator:
 
 _NAMESPACE = globals()
 _COMPILED: dict[Any, RadauIntegrator] = {}
+# Inlined at numba level into their callers: each separately compiled function that
+# calls the right-hand side links (and LLVM re-optimises) the whole model kernel, so
+# fewer such functions compile faster (measured: ~22 s -> ~16 s for the arm).
+_INLINE = frozenset({"_newton", "_fd_jacobian", "_initial_step", "_rms"})
 
 
 def make_radau(
@@ -679,6 +683,11 @@ def make_radau(
             "_radau_chunk",
         ):
             source = _NAMESPACE.get(name) or getattr(_integrate, name)
-            glb[name] = numba.njit(cache=cache)(_integrate._clone(source, glb, suffix))
+            inline: Literal["always", "never"] = (
+                "always" if name in _INLINE else "never"
+            )
+            glb[name] = numba.njit(cache=cache, inline=inline)(
+                _integrate._clone(source, glb, suffix)
+            )
         _COMPILED[key] = RadauIntegrator(glb["_radau_start"], glb["_radau_chunk"])
     return _COMPILED[key]
