@@ -60,21 +60,18 @@ def compiled(kernels: types.ModuleType = _kernels) -> dict[str, Any]:
     ``kernels`` is a module with ``forward_dynamics(q, qd, u, free, params)`` and
     ``mass_matrix(q, params)`` (``ArmModel.kernels``).
     """
-    from flexarm.simulation.integrate import jit_cached
+    from flexarm.simulation.integrate import _clone, jit_cached
 
     files = (str(kernels.__file__), str(_kernels.__file__), __file__)
     deps = tuple(dict.fromkeys(files))
     glb = dict(globals())
     glb["forward_dynamics"] = kernels.forward_dynamics
     glb["mass_matrix"] = kernels.mass_matrix
-
-    def bound(f: Any) -> Any:
-        return types.FunctionType(
-            f.__code__, glb, f.__name__, f.__defaults__, f.__closure__
-        )
-
+    tag = kernels.__name__.rsplit(".", 1)[-1].lstrip("_")  # "kernels", "consistent"
     return {
-        "arm_rhs": jit_cached(bound(arm_rhs), depends=deps),
-        "kinetic_energies": jit_cached(bound(kinetic_energies), depends=deps),
+        "arm_rhs": jit_cached(_clone(arm_rhs, glb, tag), depends=deps),
+        "kinetic_energies": jit_cached(
+            _clone(kinetic_energies, glb, tag), depends=deps
+        ),
         "depends": deps,
     }

@@ -50,6 +50,7 @@ __all__ = [
     "IntegrationResult",
     "Integrator",
     "RunSetup",
+    "compile_around",
     "dop853_coefficients",
     "finish_run",
     "make_integrator",
@@ -364,7 +365,8 @@ def _rhs(t, y, seg, data, out):  # pragma: no cover - placeholder, replaced per 
 
 
 def _clone(func: Callable[..., Any], glb: dict[str, Any], suffix: str) -> Any:
-    """A copy of ``func`` that resolves its globals in ``glb``."""
+    """A copy of ``func`` named ``<qualname>_<suffix>`` that resolves its globals in
+    ``glb`` (the module of ``glb``)."""
     clone = types.FunctionType(
         func.__code__, glb, func.__name__, func.__defaults__, func.__closure__
     )
@@ -525,9 +527,26 @@ class Integrator:
         The compiled start and chunk routines (internal).
     """
 
+    #: Length of the state vector the compiled routines share (see _dop853_chunk).
+    n_state = 8
+
     def __init__(self, start: Any, chunk: Any) -> None:
         self._start = start
         self._chunk = chunk
+
+    def _check(self, run: RunSetup) -> None:
+        """Method-specific argument checks (none for DOP853)."""
+
+    def _workspace(self, n: int) -> tuple[Any, ...]:
+        """Arguments after ``data`` of the chunk routine, for a state of size n."""
+        return dop853_coefficients()
+
+    def _start_args(self, workspace: tuple[Any, ...]) -> tuple[Any, ...]:
+        """Arguments after ``state`` of the start routine."""
+        return ()
+
+    def _finish(self, state: FloatArray) -> None:
+        """Read method-specific counters from the state (none for DOP853)."""
 
     def run(
         self,
@@ -584,36 +603,30 @@ class Integrator:
             Samples up to the point reached; check ``success``.
         """
         run = prepare_run(t_eval, y0, t_span, stops, rtol, atol, max_step, first_step)
+        self._check(run)
         y = run.y
         te = run.t_eval
         n = y.size
         f = np.empty(n)
-        state = np.zeros(8)
+        state = np.zeros(self.n_state)
         out = np.full((te.size, n), np.nan)
-        A, B, C, E3, E5, D = dop853_coefficients()
+        ws = self._workspace(n)
         self._start(
-            y,
-            f,
-            run.t0,
-            run.t1,
-            run.rtol,
-            run.atol,
-            run.h_max,
-            run.first_step,
-            data,
-            state,
-        )
+            y, f, run.t0, run.t1, run.rtol, run.atol, run.h_max, run.first_step, data,
+            state, *self._start_args(ws),
+        )  # fmt: skip
         k = max(1, min(int(n_chunks), te.size))
         bounds = np.linspace(0, te.size, k + 1).round().astype(np.int64)[1:]
         for i_stop in bounds:
             self._chunk(
                 state, y, f, te, out, int(i_stop), run.stops, run.rtol, run.atol,
-                run.h_max, int(max_steps), float(y_limit), data, A, B, C, E3, E5, D,
+                run.h_max, int(max_steps), float(y_limit), data, *ws,
             )  # fmt: skip
             if callback is not None:
                 callback(float(state[0]))
             if state[7] < 0:
                 break
+        self._finish(state)
         return finish_run(state, te, out, y)
 
 
@@ -653,18 +666,9 @@ def jit_cached(func: Callable[..., Any], *, depends: Sequence[str] = ()) -> Any:
     -------
     numba dispatcher
     """
-    fp = _fingerprint(func, depends)
-    clone = types.FunctionType(
-        func.__code__,
-        func.__globals__,
-        func.__name__,
-        func.__defaults__,
-        func.__closure__,
+    return numba.njit(cache=True)(
+        _clone(func, func.__globals__, _fingerprint(func, depends))
     )
-    clone.__qualname__ = f"{func.__qualname__}_{fp}"
-    clone.__module__ = func.__module__
-    clone.__doc__ = func.__doc__
-    return numba.njit(cache=True)(clone)
 
 
 def make_integrator(
@@ -695,19 +699,52 @@ def make_integrator(
     """
     key = (rhs, cache)
     if key not in _COMPILED:
-        glb = dict(_NAMESPACE)
-        glb["_rhs"] = rhs
-        suffix = getattr(rhs, "__name__", "rhs")
-        if cache:
-            suffix = f"{suffix}_{_fingerprint(rhs, depends)}"
-        for name in ("_rms", "_initial_step", "_start", "_dop853_chunk"):
-            # the helpers are inlined into _start: one fewer function links the
-            # (large) model kernel, which shortens compilation
-            inline: Literal["always", "never"] = (
-                "always" if name in ("_rms", "_initial_step") else "never"
-            )
-            glb[name] = numba.njit(cache=cache, inline=inline)(
-                _clone(_NAMESPACE[name], glb, suffix)
-            )
+        glb = compile_around(
+            rhs,
+            _NAMESPACE,
+            ("_rms", "_initial_step", "_start", "_dop853_chunk"),
+            inline=("_rms", "_initial_step"),
+            cache=cache,
+            depends=depends,
+        )
         _COMPILED[key] = Integrator(glb["_start"], glb["_dop853_chunk"])
     return _COMPILED[key]
+
+
+def compile_around(
+    rhs: Callable[..., Any],
+    namespace: dict[str, Any],
+    names: Sequence[str],
+    *,
+    inline: Sequence[str] = (),
+    cache: bool = False,
+    depends: Sequence[str] = (),
+) -> dict[str, Any]:
+    """Jit the functions ``names`` of ``namespace`` with ``_rhs`` bound to ``rhs``.
+
+    Each function is cloned into a copy of ``namespace`` in which ``_rhs`` and the
+    other names resolve to the compiled clones; a name missing from ``namespace`` is
+    taken from this module. ``inline`` names are inlined at numba level into their
+    callers: every separately compiled function that calls the right-hand side links
+    (and LLVM re-optimises) the whole model kernel, so fewer of them compile faster.
+    With ``cache`` the clones are named after ``rhs`` and a hash of its source, of
+    ``namespace``'s module, this module and ``depends`` (see :func:`make_integrator`).
+
+    Returns
+    -------
+    dict
+        The namespace of the compiled clones.
+    """
+    glb = dict(namespace)
+    glb["_rhs"] = rhs
+    suffix = getattr(rhs, "__name__", "rhs")
+    if cache:
+        files = dict.fromkeys((namespace["__file__"], *depends))
+        suffix = (
+            f"{suffix}_{_fingerprint(rhs, tuple(f for f in files if f != __file__))}"
+        )
+    for name in names:
+        source = namespace.get(name) or _NAMESPACE[name]
+        how: Literal["always", "never"] = "always" if name in inline else "never"
+        glb[name] = numba.njit(cache=cache, inline=how)(_clone(source, glb, suffix))
+    return glb

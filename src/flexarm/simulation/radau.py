@@ -35,14 +35,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from functools import cache
-from typing import Any, Literal, NamedTuple
+from typing import Any, NamedTuple
 
-import numba
 import numpy as np
 
-from flexarm._typing import ArrayLike, FloatArray
+from flexarm._typing import FloatArray
+from flexarm.exceptions import ParameterError
 from flexarm.simulation import integrate as _integrate
-from flexarm.simulation.integrate import IntegrationResult, _initial_step
+from flexarm.simulation.integrate import _initial_step  # cloned per compile
 
 __all__ = ["RadauCoefficients", "RadauIntegrator", "make_radau", "radau_coefficients"]
 
@@ -566,90 +566,54 @@ def _rhs(t, y, seg, data, out):  # pragma: no cover - placeholder, replaced per 
     raise NotImplementedError
 
 
-class RadauIntegrator:
+class RadauIntegrator(_integrate.Integrator):
     """The compiled Radau IIA integrator for one right-hand side.
 
     Build it with :func:`make_radau`; :meth:`run` takes the arguments of
-    :meth:`flexarm.simulation.integrate.Integrator.run`.
+    :meth:`flexarm.simulation.integrate.Integrator.run` (``rtol`` must be at least
+    ``1e-13`` here: Newton tolerance).
     """
 
+    n_state = _N_STATE
+
     def __init__(self, start: Any, chunk: Any) -> None:
-        self._start = start
-        self._chunk = chunk
+        super().__init__(start, chunk)
         #: Jacobian evaluations and LU factorisations of the last run.
         self.last_njev = 0
         self.last_nlu = 0
 
-    def run(
-        self,
-        t_eval: ArrayLike,
-        y0: ArrayLike,
-        *,
-        data: Any = (),
-        t_span: tuple[float, float] | None = None,
-        stops: ArrayLike = (),
-        rtol: float = 1e-8,
-        atol: float = 1e-10,
-        max_step: float = math.inf,
-        first_step: float | None = None,
-        max_steps: int = 50_000_000,
-        y_limit: float = math.inf,
-        n_chunks: int = 1,
-        callback: Callable[[float], None] | None = None,
-    ) -> IntegrationResult:
-        """Integrate ``dy/dt = rhs(t, y, seg, data)`` and sample at ``t_eval``.
-
-        Same parameters and result as
-        :meth:`flexarm.simulation.integrate.Integrator.run`; ``rtol`` must be at
-        least ``1e-13`` here (Newton tolerance).
-        """
-        run = _integrate.prepare_run(
-            t_eval, y0, t_span, stops, rtol, atol, max_step, first_step
-        )
+    def _check(self, run: _integrate.RunSetup) -> None:
         if run.rtol < 1e-13:
-            from flexarm.exceptions import ParameterError
-
             raise ParameterError(f"`rtol` must be >= 1e-13 for Radau; got {run.rtol:g}")
+
+    def _workspace(self, n: int) -> tuple[Any, ...]:
+        # J, LU_real, piv_real, LU_complex, piv_complex, Q (persist between chunks)
+        # and the coefficients
         co = radau_coefficients()
-        n = run.y.size
-        f = np.empty(n)
-        state = np.zeros(_N_STATE)
-        J = np.empty((n, n))
-        LUr = np.empty((n, n))
-        LUc = np.empty((n, n), np.complex128)
-        pivr = np.zeros(n, np.int64)
-        pivc = np.zeros(n, np.int64)
-        Q = np.zeros((n, 3))
         mus = np.array([co.mu_real, co.mu_complex.real, co.mu_complex.imag])
-        self._start(
-            run.y, f, run.t0, run.t1, run.rtol, run.atol, run.h_max,
-            run.first_step, data, state, J,
+        return (
+            np.empty((n, n)), np.empty((n, n)), np.zeros(n, np.int64),
+            np.empty((n, n), np.complex128), np.zeros(n, np.int64), np.zeros((n, 3)),
+            co.T, co.TI, co.c, co.E, co.P, mus,
         )  # fmt: skip
-        te = run.t_eval
-        out = np.full((te.size, n), np.nan)
-        k = max(1, min(int(n_chunks), te.size))
-        bounds = np.linspace(0, te.size, k + 1).round().astype(np.int64)[1:]
-        for i_stop in bounds:
-            self._chunk(
-                state, run.y, f, te, out, int(i_stop), run.stops, run.rtol, run.atol,
-                run.h_max, int(max_steps), float(y_limit), data, J, LUr, pivr, LUc,
-                pivc, Q, co.T, co.TI, co.c, co.E, co.P, mus,
-            )  # fmt: skip
-            if callback is not None:
-                callback(float(state[0]))
-            if state[7] < 0:
-                break
+
+    def _start_args(self, workspace: tuple[Any, ...]) -> tuple[Any, ...]:
+        return workspace[:1]  # the Jacobian, evaluated at the start
+
+    def _finish(self, state: FloatArray) -> None:
         self.last_njev = int(state[13])
         self.last_nlu = int(state[15])
-        return _integrate.finish_run(state, te, out, run.y)
 
 
 _NAMESPACE = globals()
 _COMPILED: dict[Any, RadauIntegrator] = {}
-# Inlined at numba level into their callers: each separately compiled function that
-# calls the right-hand side links (and LLVM re-optimises) the whole model kernel, so
-# fewer such functions compile faster (measured: ~22 s -> ~16 s for the arm).
-_INLINE = frozenset({"_newton", "_fd_jacobian", "_initial_step", "_rms"})
+_COMPILED_NAMES = (
+    "_rms", "_initial_step", "_lu_factor", "_lu_solve", "_fd_jacobian",
+    "_factor_systems", "_newton", "_newton_start", "_predict_factor", "_radau_start",
+    "_radau_chunk",
+)  # fmt: skip
+# inlined into their callers (see compile_around; measured ~22 s -> ~16 s for the arm)
+_INLINE = ("_newton", "_fd_jacobian", "_initial_step", "_rms")
 
 
 def make_radau(
@@ -664,30 +628,9 @@ def make_radau(
     """
     key = (rhs, cache)
     if key not in _COMPILED:
-        glb = dict(_NAMESPACE)
-        glb["_rhs"] = rhs
-        suffix = getattr(rhs, "__name__", "rhs")
-        if cache:
-            suffix = f"{suffix}_{_integrate._fingerprint(rhs, (__file__, *depends))}"
-        for name in (
-            "_rms",
-            "_initial_step",
-            "_lu_factor",
-            "_lu_solve",
-            "_fd_jacobian",
-            "_factor_systems",
-            "_newton",
-            "_newton_start",
-            "_predict_factor",
-            "_radau_start",
-            "_radau_chunk",
-        ):
-            source = _NAMESPACE.get(name) or getattr(_integrate, name)
-            inline: Literal["always", "never"] = (
-                "always" if name in _INLINE else "never"
-            )
-            glb[name] = numba.njit(cache=cache, inline=inline)(
-                _integrate._clone(source, glb, suffix)
-            )
+        glb = _integrate.compile_around(
+            rhs, _NAMESPACE, _COMPILED_NAMES, inline=_INLINE, cache=cache,
+            depends=depends,
+        )  # fmt: skip
         _COMPILED[key] = RadauIntegrator(glb["_radau_start"], glb["_radau_chunk"])
     return _COMPILED[key]
