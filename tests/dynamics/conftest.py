@@ -15,7 +15,10 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+from flexarm.description import ArmDescription, FlexibleLink, Joint, TipPayload
 from flexarm.modal.link_modes import LinkModes, TipLoad
+
+RHO, EI = 0.2799, 5.434  # Table 1 of the paper (MODEL.md §1)
 
 
 def _bc_matrix(omega_l, L, rho, EI, sigma, tip):
@@ -128,3 +131,30 @@ def make_exact_modes():
 def make_smooth_modes():
     """Factory of arbitrary smooth link modes (see module docstring)."""
     return smooth_link_modes
+
+
+@pytest.fixture(scope="session")
+def three_link_parts():
+    """``(arm, modes)``: n = 3, modes (1, 3, 2), every inertia, gravity, sigma = (inf,
+    80, 0); link 1 exact modes with a tip load, links 2-3 arbitrary smooth shapes."""
+    lengths = (0.5, 0.4, 0.3)
+    arm = ArmDescription(
+        links=tuple(
+            FlexibleLink(length=L, linear_density=RHO, flexural_rigidity=EI, modes=m)
+            for L, m in zip(lengths, (1, 3, 2), strict=True)
+        ),
+        joints=(
+            Joint(stiffness=math.inf, hub_inertia=2e-4, rotor_inertia=1e-4),
+            Joint(stiffness=80.0, hub_mass=0.3, hub_inertia=3e-4, rotor_inertia=1e-4),
+            Joint(stiffness=0.0, hub_mass=0.2, hub_inertia=1e-4),
+        ),
+        payload=TipPayload(mass=0.1, inertia=1e-4),
+        gravity=9.81,
+    )
+    rng = np.random.default_rng(3)
+    modes = (
+        exact_link_modes(0.5, RHO, EI, math.inf, TipLoad(mass=0.7, inertia=0.05), 1),
+        smooth_link_modes(rng, 0.4, RHO, EI, 80.0, 3),
+        smooth_link_modes(rng, 0.3, RHO, EI, 0.0, 2),
+    )
+    return arm, modes

@@ -28,32 +28,6 @@ CORRECTED = ("consistent", "rotation", "foreshortening")
 
 
 @pytest.fixture(scope="module")
-def three_link_parts(make_exact_modes, make_smooth_modes):
-    """n = 3, modes (1, 3, 2), every inertia, gravity, sigma = (inf, 80, 0)."""
-    lengths = (0.5, 0.4, 0.3)
-    arm = ArmDescription(
-        links=tuple(
-            FlexibleLink(length=L, linear_density=RHO, flexural_rigidity=EI, modes=m)
-            for L, m in zip(lengths, (1, 3, 2), strict=True)
-        ),
-        joints=(
-            Joint(stiffness=math.inf, hub_inertia=2e-4, rotor_inertia=1e-4),
-            Joint(stiffness=80.0, hub_mass=0.3, hub_inertia=3e-4, rotor_inertia=1e-4),
-            Joint(stiffness=0.0, hub_mass=0.2, hub_inertia=1e-4),
-        ),
-        payload=TipPayload(mass=0.1, inertia=1e-4),
-        gravity=9.81,
-    )
-    rng = np.random.default_rng(3)
-    modes = (
-        make_exact_modes(0.5, RHO, EI, math.inf, TipLoad(mass=0.7, inertia=0.05), 1),
-        make_smooth_modes(rng, 0.4, RHO, EI, 80.0, 3),
-        make_smooth_modes(rng, 0.3, RHO, EI, 0.0, 2),
-    )
-    return arm, modes
-
-
-@pytest.fixture(scope="module")
 def three_link(three_link_parts):
     """The n = 3 model for each value of `kinematics`."""
     arm, modes = three_link_parts
@@ -195,35 +169,6 @@ def test_positions_of_kernel_and_numpy_kinematics_agree(three_link, kin):
             model.point_position(i, lm.length, q), r[i + 1], rtol=0, atol=1e-14
         )
     np.testing.assert_allclose(model.tip_position(q), r[-1], rtol=0, atol=0)
-
-
-@pytest.mark.parametrize("kin", CORRECTED)
-def test_held_shafts_match_lagrange_multipliers(three_link, kin):
-    # second method: [[M, -Q_h], [Q_h^T, 0]] [qdd, tau] = [rhs, 0]
-    model = three_link[kin]
-    q, qd = _state(6, model.n_q, 3)
-    u = np.array([0.3, -0.2, 0.1])
-    held = (True, True, True)  # joint 3 has sigma = 0: it stays free (MODEL.md §5)
-    qdd = model.accelerations(q, qd, u, held=held)
-    tau = model.held_reactions(q, qd, u, held=held)
-    M = model.mass_matrix(q)
-    rhs = (
-        model.input_matrix @ u
-        - model.coriolis_centrifugal(q, qd)
-        - model.damping_matrix @ qd
-        - model.stiffness_matrix @ q
-        - model.gravity_terms(q)
-    )
-    Qh = np.zeros((model.n_q, 2))
-    Qh[0, 0] = Qh[1, 1] = 1.0
-    K = np.block([[M, -Qh], [Qh.T, np.zeros((2, 2))]])
-    sol = np.linalg.solve(K, np.concatenate([rhs, np.zeros(2)]))
-    scale = np.abs(qdd).max()
-    np.testing.assert_allclose(qdd, sol[: model.n_q], rtol=1e-10, atol=1e-14 * scale)
-    np.testing.assert_allclose(tau[:2], sol[model.n_q :], rtol=1e-10)
-    np.testing.assert_allclose(
-        model.rhs(0.0, np.r_[q, qd], u), np.r_[qd, model.accelerations(q, qd, u)]
-    )
 
 
 @pytest.fixture(scope="module")

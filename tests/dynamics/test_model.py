@@ -13,6 +13,7 @@ from scipy.integrate import solve_ivp
 from flexarm.description import ArmDescription, FlexibleLink, Joint, TipPayload
 from flexarm.dynamics import assemble_model
 from flexarm.dynamics._kernels import forward_dynamics
+from flexarm.dynamics.kinematics import KINEMATICS
 from flexarm.exceptions import ModelError, ParameterError
 from flexarm.modal.link_modes import TipLoad
 
@@ -20,31 +21,9 @@ RHO, EI = 0.2799, 5.434  # Table 1 of the paper (MODEL.md §1)
 
 
 @pytest.fixture(scope="module")
-def three_link(make_exact_modes, make_smooth_modes):
+def three_link(three_link_parts):
     """n = 3 with mixed mode counts (1, 3, 2), all inertias, gravity, mixed sigma."""
-    lengths = (0.5, 0.4, 0.3)
-    sigmas = (math.inf, 80.0, 0.0)
-    arm = ArmDescription(
-        links=tuple(
-            FlexibleLink(length=L, linear_density=RHO, flexural_rigidity=EI, modes=m)
-            for L, m in zip(lengths, (1, 3, 2), strict=True)
-        ),
-        joints=(
-            Joint(stiffness=sigmas[0], hub_inertia=2e-4, rotor_inertia=1e-4),
-            Joint(
-                stiffness=sigmas[1], hub_mass=0.3, hub_inertia=3e-4, rotor_inertia=1e-4
-            ),
-            Joint(stiffness=sigmas[2], hub_mass=0.2, hub_inertia=1e-4),
-        ),
-        payload=TipPayload(mass=0.1, inertia=1e-4),
-        gravity=9.81,
-    )
-    rng = np.random.default_rng(3)
-    modes = (
-        make_exact_modes(0.5, RHO, EI, math.inf, TipLoad(mass=0.7, inertia=0.05), 1),
-        make_smooth_modes(rng, 0.4, RHO, EI, 80.0, 3),
-        make_smooth_modes(rng, 0.3, RHO, EI, 0.0, 2),
-    )
+    arm, modes = three_link_parts
     return assemble_model(arm, modes, damping=("modal", 0.02))
 
 
@@ -154,9 +133,12 @@ def test_accelerations_solve_the_equations_of_motion(three_link):
     np.testing.assert_allclose(qdd, np.linalg.solve(M, rhs), rtol=1e-10)
 
 
-def test_held_shafts_match_lagrange_multipliers(three_link):
-    # second method: [[M, -Q_h], [Q_h^T, 0]] [qdd, tau] = [rhs, 0]
-    model = three_link
+@pytest.mark.parametrize("kin", KINEMATICS)
+def test_held_shafts_match_lagrange_multipliers(three_link_parts, kin):
+    # second method: [[M, -Q_h], [Q_h^T, 0]] [qdd, tau] = [rhs, 0]; for every
+    # kinematics option (the consistent kernels have their own held-coordinate path)
+    arm, modes = three_link_parts
+    model = assemble_model(arm, modes, damping=("modal", 0.02), kinematics=kin)
     q, qd = _state(6, model.n_q, 3)
     u = np.array([0.3, -0.2, 0.1])
     held = (True, True, True)  # joint 3 has sigma = 0: it stays free (MODEL.md §5)
@@ -183,7 +165,12 @@ def test_held_shafts_match_lagrange_multipliers(three_link):
     free = model.free_mask(held)
     np.testing.assert_array_equal(free[:3], [False, False, True])
     np.testing.assert_allclose(
-        forward_dynamics.py_func(q, qd, u, free, model.kernel_params), qdd, rtol=1e-12
+        model.kernels.forward_dynamics.py_func(q, qd, u, free, model.kernel_params),
+        qdd,
+        rtol=1e-12,
+    )
+    np.testing.assert_allclose(
+        model.rhs(0.0, np.r_[q, qd], u), np.r_[qd, model.accelerations(q, qd, u)]
     )
 
 
