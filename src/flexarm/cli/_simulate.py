@@ -118,7 +118,6 @@ def run(args: argparse.Namespace) -> int:
         DEFAULT_RTOL,
         DEFAULT_SAMPLE_RATE,
         Solution,
-        paper_initial_state,
         parse_torque_spec,
         simulate,
     )
@@ -150,7 +149,6 @@ def run(args: argparse.Namespace) -> int:
         arm = arm.with_modes(v.mode_count("--modes", int(k) if k.is_integer() else k))
     torque = parse_torque_spec(args.torque, arm.n_links)
     model = assemble_model(arm, damping=args.damping, kinematics=args.kinematics)
-    q0, qd0 = paper_initial_state(model) if args.scenario == "paper" else (None, None)
     out = Path(args.out) if args.out else None
     for flag, target in (("--out", out), ("--plot", args.plot)):
         # fail before the run, not after it
@@ -163,8 +161,6 @@ def run(args: argparse.Namespace) -> int:
         sol = simulate(
             model,
             duration,
-            q0=q0,
-            qd0=qd0,
             torque=torque,
             shafts=args.shafts,
             sample_rate=fs,
