@@ -85,13 +85,13 @@ def test_with_modes_is_cached_and_self_when_unchanged(arm, calls):
 
 def test_one_joint_key_path_and_grid_order(arm):
     sweep = Sweep(
-        arm, {"joints.0.stiffness": [0.0, 300.0], "joints.1.stiffness": [1.0, 2.0, 3.0]}
+        arm, {"joints.1.stiffness": [0.0, 300.0], "joints.2.stiffness": [1.0, 2.0, 3.0]}
     )
     assert len(sweep) == 6
-    assert sweep.paths == ("joints.0.stiffness", "joints.1.stiffness")
-    assert sweep.values("joints.1.stiffness") == (1.0, 2.0, 3.0)
+    assert sweep.paths == ("joints.1.stiffness", "joints.2.stiffness")
+    assert sweep.values("joints.2.stiffness") == (1.0, 2.0, 3.0)
     # the last axis varies fastest
-    assert sweep.points[1] == {"joints.0.stiffness": 0.0, "joints.1.stiffness": 2.0}
+    assert sweep.points[1] == {"joints.1.stiffness": 0.0, "joints.2.stiffness": 2.0}
     stiff = [tuple(j.stiffness for j in sweep.arm(i).joints) for i in range(6)]
     assert stiff == [
         (0.0, 1.0),
@@ -108,7 +108,7 @@ def test_one_joint_key_path_and_grid_order(arm):
 
 @pytest.mark.parametrize(
     "path",
-    ["links.*.length", "joints.2.stiffness", "joints.*.hub_mass", "stiffness", 3],
+    ["links.*.colour", "joints.3.stiffness", "joints.0.stiffness", "stiffness", 3],
 )
 def test_unknown_key_path_is_named(arm, path):
     with pytest.raises(ParameterError, match=f"key path {path!r}"):
@@ -137,7 +137,7 @@ def test_bad_index_and_path(arm):
     with pytest.raises(ParameterError, match="`index`"):
         sweep.arm(True)
     with pytest.raises(ParameterError, match="`path`"):
-        sweep.values("joints.0.stiffness")
+        sweep.values("joints.1.stiffness")
     with pytest.raises(ParameterError, match="`damping`"):
         sweep.model(0, damping="viscous")
     with pytest.raises(ParameterError, match="`kinematics`"):

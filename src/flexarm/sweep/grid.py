@@ -1,19 +1,20 @@
 """A grid of arms over arm-file key paths, with modes and models cached per point.
 
-A key path names one parameter of the arm file, as in its schema
-(:mod:`flexarm.io.arm_file`, 0-based indices): ``"joints.1.stiffness"`` is the
-coupling stiffness of joint 2, ``"joints.*.stiffness"`` that of every joint at once
-(the paper's study). The grid is the Cartesian product of the axes, in the order
-given, the last axis varying fastest. Each point's arm, link modes
-(:func:`flexarm.modal.analysis.modal_analysis`) and assembled models
-(:func:`flexarm.dynamics.assemble.assemble_model`, by damping and kinematics) are
-built on first use and cached: every caller of the same point gets the same objects.
+A key path names one parameter of the arm file (:mod:`flexarm.io.key_paths`: links
+and joints numbered from 1): ``"joints.2.stiffness"`` is the coupling stiffness of
+joint 2, ``"joints.*.stiffness"`` that of every joint at once (the paper's study),
+``"payload.mass"``, ``"links.1.length"``, ``"links.*.modes"``. The grid is the
+Cartesian product of the axes, in the order given, the last axis varying fastest.
+Each point's arm, link modes (:func:`flexarm.modal.analysis.modal_analysis`) and
+assembled models (:func:`flexarm.dynamics.assemble.assemble_model`, by damping and
+kinematics) are built on first use and cached: every caller of the same point gets
+the same objects.
 """
 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 
 from flexarm._validate import mode_count
 from flexarm._validate import stiffness as _check_stiffness
@@ -22,30 +23,17 @@ from flexarm.dynamics.assemble import DampingSpec, assemble_model, parse_damping
 from flexarm.dynamics.kinematics import kinematics_flags
 from flexarm.dynamics.model import ArmModel
 from flexarm.exceptions import ParameterError
+from flexarm.io.key_paths import (
+    KEY_PATHS,
+    KeyPath,
+    get_value,
+    parse_key_path,
+    set_values,
+)
 from flexarm.modal.analysis import modal_analysis
 from flexarm.modal.shapes import LinkModes
 
 __all__ = ["KEY_PATHS", "Sweep", "stiffness_sweep"]
-
-#: The key paths a sweep can vary (``N`` a 0-based joint index).
-KEY_PATHS: tuple[str, ...] = ("joints.*.stiffness", "joints.N.stiffness")
-
-_Setter = Callable[[ArmDescription, float], ArmDescription]
-
-
-def _setter(arm: ArmDescription, path: object) -> _Setter:
-    """The function that sets key path ``path`` on an arm; ParameterError if unknown."""
-    parts = path.split(".") if isinstance(path, str) else []
-    if len(parts) == 3 and parts[0] == "joints" and parts[2] == "stiffness":
-        if parts[1] == "*":
-            return lambda a, value: a.with_stiffness(value)
-        if parts[1].isdigit() and int(parts[1]) < arm.n_links:
-            index = int(parts[1])
-            return lambda a, value: a.with_joint(index, stiffness=value)
-    raise ParameterError(
-        f"sweep key path {path!r} is not supported for this {arm.n_links}-link arm; "
-        f"supported: {', '.join(KEY_PATHS)} (N = 0..{arm.n_links - 1})"
-    )
 
 
 class Sweep:
@@ -56,20 +44,21 @@ class Sweep:
     arm : ArmDescription
         The base arm; each point changes only the swept parameters.
     axes : mapping of str to iterable
-        Key path -> its values, e.g. ``{"joints.*.stiffness": [150, 300, inf]}``
-        [N m/rad]; stiffnesses in ``[0, inf]`` (``"inf"`` allowed). At least one
-        axis, each with at least one value.
+        Key path -> its values in the key's SI unit, e.g.
+        ``{"joints.*.stiffness": [150, 300, inf]}`` [N m/rad] (``"inf"`` allowed
+        for a stiffness). At least one axis, each with at least one value; each
+        value is checked on the base arm as the arm file would check it.
 
     Raises
     ------
     ParameterError
-        A key path that is not in :data:`KEY_PATHS` (the message names it), an
-        empty grid or a value out of range.
+        A key path that names no key of the arm (:data:`KEY_PATHS`; the message
+        names it), an empty grid or a value the arm file refuses.
 
     Examples
     --------
     >>> from flexarm.io.preset_arms import tekweme_two_link
-    >>> sweep = Sweep(tekweme_two_link(), {"joints.0.stiffness": [0.0, 300.0]})
+    >>> sweep = Sweep(tekweme_two_link(), {"joints.1.stiffness": [0.0, 300.0]})
     >>> [j.stiffness for j in sweep.arm(1).joints]
     [300.0, 150.0]
     """
@@ -84,17 +73,17 @@ class Sweep:
                 "`axes` must map at least one key path to its values, e.g. "
                 "{'joints.*.stiffness': [150.0, 300.0]}"
             )
-        checked: list[tuple[str, _Setter, tuple[float, ...]]] = []
+        checked: list[tuple[str, KeyPath, tuple[float, ...]]] = []
         for path, values in axes.items():
-            setter = _setter(arm, path)
+            key = parse_key_path(path, arm)
             if isinstance(values, str | bytes | Mapping) or not isinstance(
                 values, Iterable
             ):
                 raise ParameterError(f"`axes[{path!r}]` must be a sequence of values")
-            vals = tuple(_check_stiffness(f"axes[{path!r}]", v) for v in values)
+            vals = tuple(_axis_value(arm, key, v) for v in values)
             if not vals:
                 raise ParameterError(f"`axes[{path!r}]` must hold at least one value")
-            checked.append((path, setter, vals))
+            checked.append((path, key, vals))
         self._base = arm
         self._axes = tuple(checked)
         self._points = tuple(itertools.product(*(vals for _, _, vals in checked)))
@@ -113,6 +102,11 @@ class Sweep:
     def paths(self) -> tuple[str, ...]:
         """The key paths of the axes, in grid order."""
         return tuple(path for path, _, _ in self._axes)
+
+    @property
+    def keys(self) -> tuple[KeyPath, ...]:
+        """The parsed key paths of the axes (their units: ``KeyPath.unit``)."""
+        return tuple(key for _, key, _ in self._axes)
 
     @property
     def points(self) -> tuple[dict[str, float], ...]:
@@ -145,10 +139,8 @@ class Sweep:
         """The arm of point ``index``."""
         i = self._index(index)
         if i not in self._arms:
-            arm = self._base
-            for (_, setter, _), value in zip(self._axes, self._points[i], strict=True):
-                arm = setter(arm, value)
-            self._arms[i] = arm
+            values = dict(zip(self.keys, self._points[i], strict=True))
+            self._arms[i] = set_values(self._base, values)
         return self._arms[i]
 
     def modes(self, index: int) -> tuple[LinkModes, ...]:
@@ -191,6 +183,12 @@ class Sweep:
     def __repr__(self) -> str:
         axes = ", ".join(f"{p!r}: {list(v)}" for p, _, v in self._axes)
         return f"Sweep({self._base.name!r}, {{{axes}}})"
+
+
+def _axis_value(arm: ArmDescription, key: KeyPath, value: object) -> float:
+    """``value`` as a float, once the arm file accepts it at ``key`` on ``arm``."""
+    got = get_value(set_values(arm, {key: value}), key)  # the arm file's own rules
+    return got[0] if isinstance(got, tuple) else got
 
 
 def stiffness_sweep(
