@@ -196,7 +196,7 @@ def _integer(kp: KeyPath, value: float) -> int:
 
 
 def set_values(
-    arm: ArmDescription, values: Mapping[str | KeyPath, object]
+    arm: ArmDescription, values: Mapping[str, object] | Mapping[KeyPath, object]
 ) -> ArmDescription:
     """A copy of ``arm`` with each key path set to its value (SI units).
 
