@@ -81,17 +81,7 @@ def _fe_hz(link, sigma: float, tip, n_modes: int = 2) -> np.ndarray:
     """Second method: Hermite cubic finite elements (flexarm.fe.beam)."""
     from flexarm.fe.beam import link_frequencies_fe
 
-    omega = link_frequencies_fe(
-        link.length,
-        link.linear_density,
-        link.flexural_rigidity,
-        sigma,
-        tip.mass,
-        tip.inertia,
-        tip.coupling,
-        n_elements=48,
-        n_modes=n_modes,
-    )
+    omega = link_frequencies_fe(link, sigma, tip, n_elements=48, n_modes=n_modes)
     return omega / (2 * math.pi)
 
 

@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
+from flexarm.description import FlexibleLink, TipLoad
 from flexarm.exceptions import ParameterError
 from flexarm.fe.beam import (
     beam_matrices,
@@ -24,6 +25,8 @@ from flexarm.fe.beam import (
 
 # Table 1 link 1 (MODEL.md §1): the FE must scale as (beta l / l)^2 sqrt(EI / rho).
 L1, RHO1, EI1 = 0.589, 0.165 / 0.589, 5.434
+LINK1 = FlexibleLink(length=L1, linear_density=RHO1, flexural_rigidity=EI1)
+UNIT = FlexibleLink(length=1.0, linear_density=1.0, flexural_rigidity=1.0)
 
 
 def _omega(beta_l: float, length: float, rho: float, ei: float) -> float:
@@ -129,7 +132,7 @@ def test_assembled_beam_has_rigid_body_modes_and_total_mass():
     ],
 )
 def test_link_frequencies_match_published_beta_l(stiffness, published):
-    w = link_frequencies_fe(L1, RHO1, EI1, stiffness, n_elements=64, n_modes=6)
+    w = link_frequencies_fe(LINK1, stiffness, n_elements=64, n_modes=6)
     expected = [_omega(b, L1, RHO1, EI1) for b in published]
     # 6-7 printed digits: rounding is < 3e-7 in beta l, 6e-7 in omega.
     np.testing.assert_allclose(w[: len(published)], expected, rtol=1e-6)
@@ -148,14 +151,15 @@ def test_clamped_beam_with_tip_mass_equal_to_link_mass():
 
     exact = brentq(f, 1.0, 1.5, xtol=1e-15)
     assert exact == pytest.approx(1.247917, abs=5e-7)
+    tip = TipLoad(mass=RHO1 * L1)
     conv = link_frequencies_converged(
-        L1, RHO1, EI1, math.inf, tip_mass=RHO1 * L1, n_elements=(16, 32, 64), n_modes=3
+        LINK1, math.inf, tip, n_elements=(16, 32, 64), n_modes=3
     )
     np.testing.assert_allclose(
         conv.extrapolated[0], _omega(exact, L1, RHO1, EI1), rtol=1e-8
     )
     np.testing.assert_allclose(
-        link_frequencies_fe(L1, RHO1, EI1, math.inf, tip_mass=RHO1 * L1)[0],
+        link_frequencies_fe(LINK1, math.inf, tip)[0],
         _omega(1.247917, L1, RHO1, EI1),
         rtol=1e-6,
     )
@@ -170,7 +174,7 @@ def test_richardson_reaches_1e_minus_6_on_exact_roots(stiffness):
         # tan = tanh, multiplied by cos to stay smooth
         exact = _roots(lambda o: math.sin(o) - math.cos(o) * math.tanh(o), 4, start=1.0)
     conv = link_frequencies_converged(
-        1.0, 1.0, 1.0, stiffness, n_elements=(16, 32, 64), n_modes=4
+        UNIT, stiffness, n_elements=(16, 32, 64), n_modes=4
     )
     np.testing.assert_allclose(conv.extrapolated, np.square(exact), rtol=1e-6)
     # the observed order of the Hermite element is 4 (h^4 in frequency)
@@ -183,7 +187,7 @@ def test_clamp_is_exact_not_a_penalty():
     # Source: clamped-free first root 1.87510406871196 (1 + cos cosh = 0);
     # the clamp removes theta_0 exactly, so the low mode on a fine mesh carries only
     # its h^4 discretisation error (~5e-10 at 128 elements), no penalty round-off.
-    w = link_frequencies_fe(1.0, 1.0, 1.0, math.inf, n_elements=128, n_modes=1)
+    w = link_frequencies_fe(UNIT, math.inf, n_elements=128, n_modes=1)
     assert w[0] == pytest.approx(1.87510406871196**2, rel=1e-8)
 
 
@@ -199,9 +203,8 @@ def test_fe_converges_to_boundary_condition_determinant(s, mu, j, frac):
     # Source: the 4x4 determinant of MODEL.md §2's boundary conditions (built
     # independently in this file); FE frequencies are upper bounds converging to it.
     c = frac * math.sqrt(mu * j)
-    conv = link_frequencies_converged(
-        1.0, 1.0, 1.0, s, mu, j, c, n_elements=(16, 32, 64), n_modes=3
-    )
+    tip = TipLoad(mass=mu, inertia=j, coupling=c)
+    conv = link_frequencies_converged(UNIT, s, tip, n_elements=(16, 32, 64), n_modes=3)
     omega_l = np.sqrt(conv.extrapolated)
     for o in omega_l:
         # the determinant changes sign across each root
@@ -219,10 +222,11 @@ def test_fe_converges_to_boundary_condition_determinant(s, mu, j, frac):
 def test_frequencies_rise_with_stiffness_between_hinge_and_clamp(s, mu):
     # Source: Rayleigh's monotonicity: adding stiffness raises every frequency; the
     # hinge's spectrum includes its dropped rigid rotation at 0.
-    args = dict(tip_mass=mu, n_elements=16, n_modes=3)
-    hinge = np.r_[0.0, link_frequencies_fe(1.0, 1.0, 1.0, 0.0, **args)][:3]
-    mid = link_frequencies_fe(1.0, 1.0, 1.0, s, **args)
-    clamp = link_frequencies_fe(1.0, 1.0, 1.0, math.inf, **args)
+    tip = TipLoad(mass=mu)
+    args = dict(n_elements=16, n_modes=3)
+    hinge = np.r_[0.0, link_frequencies_fe(UNIT, 0.0, tip, **args)][:3]
+    mid = link_frequencies_fe(UNIT, s, tip, **args)
+    clamp = link_frequencies_fe(UNIT, math.inf, tip, **args)
     assert np.all(hinge <= mid * (1 + 1e-12))
     assert np.all(mid <= clamp * (1 + 1e-12))
 
@@ -237,28 +241,44 @@ def test_richardson_and_order_on_a_known_sequence():
 
 # ------------------------------------------------------------------- errors
 @pytest.mark.parametrize(
+    ("args", "kwargs", "field"),
+    [
+        ((UNIT, -3.0), {}, "stiffness"),
+        ((UNIT, 1.0, (0.1, 0.0, 0.0)), {}, "tip"),
+        (("beam", 1.0), {}, "link"),
+        ((UNIT, 1.0), {"n_elements": 0}, "n_elements"),
+        ((UNIT, 1.0), {"n_elements": 2.5}, "n_elements"),
+        ((UNIT, 1.0), {"n_modes": 0}, "n_modes"),
+        ((UNIT, 1.0), {"n_elements": 2, "n_modes": 9}, "n_modes"),
+    ],
+)
+def test_bad_input_raises_parameter_error(args, kwargs, field):
+    with pytest.raises(ParameterError, match=f"`{field}`"):
+        link_frequencies_fe(*args, **kwargs)
+
+
+@pytest.mark.parametrize(
     ("kwargs", "field"),
     [
         ({"length": -1.0}, "length"),
         ({"linear_density": 0.0}, "linear_density"),
         ({"flexural_rigidity": math.nan}, "flexural_rigidity"),
-        ({"stiffness": -3.0}, "stiffness"),
-        ({"tip_mass": -0.1}, "tip_mass"),
-        ({"tip_inertia": math.inf}, "tip_inertia"),
-        ({"tip_mass": 1.0, "tip_inertia": 1.0, "tip_coupling": 2.0}, "tip_coupling"),
-        ({"n_elements": 0}, "n_elements"),
-        ({"n_elements": 2.5}, "n_elements"),
-        ({"n_modes": 0}, "n_modes"),
-        ({"n_elements": 2, "n_modes": 9}, "n_modes"),
+        ({"tip_mass": -0.1}, "tip.mass"),
+        ({"tip_inertia": math.inf}, "tip.inertia"),
+        ({"tip_mass": 1.0, "tip_inertia": 1.0, "tip_coupling": 2.0}, "tip"),
     ],
 )
-def test_bad_input_raises_parameter_error(kwargs, field):
+def test_the_former_loose_floats_still_work_deprecated(kwargs, field):
+    tip = TipLoad(mass=0.3, inertia=0.01, coupling=0.02)
+    with pytest.deprecated_call():
+        old = link_frequencies_fe(1.0, 1.0, 1.0, 5.0, 0.3, 0.01, 0.02, n_modes=3)
+    np.testing.assert_array_equal(old, link_frequencies_fe(UNIT, 5.0, tip, n_modes=3))
     base = dict(length=1.0, linear_density=1.0, flexural_rigidity=1.0, stiffness=1.0)
     base.update(kwargs)
-    with pytest.raises(ParameterError, match=f"`{field}`"):
+    with pytest.raises(ParameterError, match=f"`{field}`"), pytest.deprecated_call():
         link_frequencies_fe(**base)
 
 
 def test_convergence_rejects_non_doubling_meshes():
     with pytest.raises(ParameterError, match="`n_elements`"):
-        link_frequencies_converged(1.0, 1.0, 1.0, 1.0, n_elements=(10, 15))
+        link_frequencies_converged(UNIT, 1.0, n_elements=(10, 15))

@@ -36,15 +36,7 @@ CASES = {
 def test_frequencies_match_converged_fe(case):
     sigma, tip = CASES[case]
     fe = link_frequencies_converged(
-        LINK.length,
-        LINK.linear_density,
-        LINK.flexural_rigidity,
-        sigma,
-        tip.mass,
-        tip.inertia,
-        tip.coupling,
-        n_elements=(16, 32, 64),
-        n_modes=4,
+        LINK, sigma, tip, n_elements=(16, 32, 64), n_modes=4
     )
     # the FE sequence converges at its theoretical rate h^4 (modes 2-4; mode 1 is
     # already at round-off on these meshes)
@@ -70,17 +62,7 @@ def test_frequencies_match_converged_fe(case):
 def test_root_count_matches_fe(sigma, mass, inertia, t, trial):
     # Wittrick-Williams count = number of FE eigenvalues below the trial frequency
     tip = TipLoad(mass=mass, inertia=inertia, coupling=t * math.sqrt(mass * inertia))
-    fe = link_frequencies_fe(
-        LINK.length,
-        LINK.linear_density,
-        LINK.flexural_rigidity,
-        sigma,
-        tip.mass,
-        tip.inertia,
-        tip.coupling,
-        n_elements=48,
-        n_modes=8,
-    )
+    fe = link_frequencies_fe(LINK, sigma, tip, n_elements=48, n_modes=8)
     s, mu, j, c = dimensionless_groups(LINK, sigma, tip)
     omega_scale = (
         math.sqrt(LINK.flexural_rigidity / LINK.linear_density) / LINK.length**2

@@ -16,6 +16,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from flexarm.description import FlexibleLink, TipLoad
 from flexarm.exceptions import ParameterError
 from flexarm.modal.closed_form import (
     delta_1,
@@ -72,13 +73,14 @@ def test_delta_terms_are_the_boundary_determinant(body, x, sigmas):
     # sigma Delta_1 + Delta_2 = K(beta) det(BC): K must not depend on sigma or the tip,
     # which holds only with the erratum M_L J_L beta^4 / rho^2 in (15)
     l, rho, ei, m_l, j_l, md = body
+    link = FlexibleLink(length=l, linear_density=rho, flexural_rigidity=ei)
     beta = x / l
     ratios = []
     for sigma in sigmas:
         for tip in ((m_l, j_l, md), (0.0, 0.0, 0.0)):
-            kw = {"tip_mass": tip[0], "tip_inertia": tip[1], "tip_coupling": tip[2]}
-            lhs = sigma * delta_1(beta, length=l, linear_density=rho, **kw) + delta_2(
-                beta, length=l, linear_density=rho, flexural_rigidity=ei, **kw
+            body_at_tip = TipLoad(mass=tip[0], inertia=tip[1], coupling=tip[2])
+            lhs = sigma * delta_1(beta, link, body_at_tip) + delta_2(
+                beta, link, body_at_tip
             )
             det = _classical_bc_det(beta, l, rho, ei, sigma, *tip)
             ratios.append(lhs / det)
@@ -90,22 +92,16 @@ def test_printed_15_is_not_the_determinant():
     # its roots differ from the boundary-condition roots (the reason for the erratum)
     l, rho, ei, m_l, j_l = 1.0, 2.5, 1.0, 1.0, 0.4
     sigma = 3.0
-    roots = paper_roots(
-        length=l, linear_density=rho, flexural_rigidity=ei, stiffness=sigma,
-        tip_mass=m_l, tip_inertia=j_l, n_modes=3,
-    )  # fmt: skip
+    link = FlexibleLink(length=l, linear_density=rho, flexural_rigidity=ei)
+    tip = TipLoad(mass=m_l, inertia=j_l)
+    roots = paper_roots(link, sigma, tip, n_modes=3)
     beta = roots[0] / l
     c, s, ch, sh = (f(roots[0]) for f in (math.cos, math.sin, math.cosh, math.sinh))
     extra = (
         ei * beta * (m_l * j_l * beta**4) * (c * sh - s * ch) * (1 / rho**2 - 1 / rho)
     )
-    printed = paper_frequency_function(
-        beta, length=l, linear_density=rho, flexural_rigidity=ei, stiffness=sigma,
-        tip_mass=m_l, tip_inertia=j_l,
-    ) + extra / sigma  # fmt: skip
-    scale = abs(
-        delta_1(beta, length=l, linear_density=rho, tip_mass=m_l, tip_inertia=j_l)
-    )
+    printed = paper_frequency_function(beta, link, sigma, tip) + extra / sigma
+    scale = abs(delta_1(beta, link, tip))
     assert abs(printed) > 1e-3 * scale
 
 
@@ -116,17 +112,15 @@ def test_printed_15_is_not_the_determinant():
 )
 def test_closed_form_roots_equal_general_solver(body, sigma):
     l, rho, ei, m_l, j_l, md = body
-    kw = {"tip_mass": m_l, "tip_inertia": j_l, "tip_coupling": md}
+    link = FlexibleLink(length=l, linear_density=rho, flexural_rigidity=ei)
+    tip = TipLoad(mass=m_l, inertia=j_l, coupling=md)
     s = sigma * l / ei
     general = solve_frequency_equation(
         s, m_l / (rho * l), j_l / (rho * l**3), md / (rho * l**2), n_modes=6
     )
     if general[0] < 2e-3 or np.min(np.diff(general)) < 0.05:
         return  # outside what a grid scan of (13) can resolve
-    paper = paper_roots(
-        length=l, linear_density=rho, flexural_rigidity=ei, stiffness=sigma, **kw,
-        n_modes=6,
-    )  # fmt: skip
+    paper = paper_roots(link, sigma, tip, n_modes=6)
     np.testing.assert_allclose(paper, general, rtol=1e-11)
 
 
@@ -134,16 +128,29 @@ def test_limits_of_13():
     # sigma = inf -> Delta_1 (clamped: 1 + cos cosh at zero tip load); sigma = 0 ->
     # Delta_2 / EI (pinned: cos sinh - sin cosh)
     x = 2.3
-    clamp = paper_frequency_function(
-        x, length=1.0, linear_density=1.0, flexural_rigidity=2.0, stiffness=math.inf
-    )
-    hinge = paper_frequency_function(
-        x, length=1.0, linear_density=1.0, flexural_rigidity=2.0, stiffness=0.0
-    )
+    link = FlexibleLink(length=1.0, linear_density=1.0, flexural_rigidity=2.0)
+    clamp = paper_frequency_function(x, link, math.inf)
+    hinge = paper_frequency_function(x, link, 0.0)
     np.testing.assert_allclose(clamp, 1 + math.cos(x) * math.cosh(x), rtol=1e-14)
     np.testing.assert_allclose(
         hinge, x * (math.cos(x) * math.sinh(x) - math.sin(x) * math.cosh(x)), rtol=1e-14
     )
+
+
+UNIT = FlexibleLink(length=1.0, linear_density=1.0, flexural_rigidity=1.0)
+
+
+@pytest.mark.parametrize(
+    ("args", "field"),
+    [
+        ((UNIT, -1.0), "stiffness"),
+        ((UNIT, 1.0, (0.1, 0.1, 0.0)), "tip"),
+        (("beam", 1.0), "link"),
+    ],
+)
+def test_bad_input_raises(args, field):
+    with pytest.raises(ParameterError, match=rf"`{field}`"):
+        paper_frequency_function(1.0, *args)
 
 
 @pytest.mark.parametrize(
@@ -151,12 +158,19 @@ def test_limits_of_13():
     [
         ({"stiffness": -1.0}, "stiffness"),
         ({"stiffness": 1.0, "length": 0.0}, "length"),
-        ({"stiffness": 1.0, "tip_mass": -1.0}, "tip_mass"),
-        ({"stiffness": 1.0, "tip_coupling": math.nan}, "tip_coupling"),
+        ({"stiffness": 1.0, "tip_mass": -1.0}, "tip.mass"),
+        ({"stiffness": 1.0, "tip_coupling": math.nan}, "tip.coupling"),
     ],
 )
-def test_bad_input_raises(kwargs, field):
+def test_the_former_loose_floats_still_work_deprecated(kwargs, field):
     base = {"length": 1.0, "linear_density": 1.0, "flexural_rigidity": 1.0}
+    x = 2.3
+    with pytest.deprecated_call():
+        old = paper_frequency_function(x, **base, stiffness=7.0, tip_mass=0.2)
+    assert old == paper_frequency_function(x, UNIT, 7.0, TipLoad(mass=0.2))
+    with pytest.deprecated_call():
+        old_d1 = delta_1(x, length=1.0, linear_density=1.0, tip_inertia=0.1)
+    assert old_d1 == delta_1(x, UNIT, TipLoad(inertia=0.1))
     base.update(kwargs)
-    with pytest.raises(ParameterError, match=rf"`{field}`"):
+    with pytest.raises(ParameterError, match=rf"`{field}`"), pytest.deprecated_call():
         paper_frequency_function(1.0, **base)

@@ -79,8 +79,9 @@ def test_old_orders_warn_and_agree():
         old_modes = link_modes(LINK, 150.0, TIP, 3, 0.2)
     np.testing.assert_array_equal(old_modes.coefficients, modes.coefficients)
 
+    unit = FlexibleLink(length=1.0, linear_density=1.0, flexural_rigidity=1.0)
+    paper = paper_roots(unit, math.inf, n_modes=2)
     kw = {"length": 1.0, "linear_density": 1.0, "flexural_rigidity": 1.0}
-    paper = paper_roots(**kw, stiffness=math.inf, n_modes=2)
     with pytest.deprecated_call():
         old_paper = paper_roots(2, **kw, stiffness=math.inf)
     np.testing.assert_array_equal(old_paper, paper)

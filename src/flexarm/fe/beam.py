@@ -23,8 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from flexarm import _validate as v
 from flexarm._typing import FloatArray
+from flexarm.description import FlexibleLink, TipLoad
+from flexarm.description.link_problem import link_problem, loose_link_form
 from flexarm.exceptions import ParameterError
 
 __all__ = [
@@ -178,14 +179,12 @@ def _link_boundary_conditions(
     return K[np.ix_(keep, keep)], M[np.ix_(keep, keep)], n_rigid
 
 
+@loose_link_form
 def link_frequencies_fe(
-    length: float,
-    linear_density: float,
-    flexural_rigidity: float,
+    link: FlexibleLink,
     stiffness: float,
-    tip_mass: float = 0.0,
-    tip_inertia: float = 0.0,
-    tip_coupling: float = 0.0,
+    tip: TipLoad | None = None,
+    *,
     n_elements: int = 64,
     n_modes: int = 6,
 ) -> FloatArray:
@@ -193,27 +192,20 @@ def link_frequencies_fe(
 
     The beam has ``v(0) = 0``, a torsional spring ``stiffness`` between its base
     rotation and ground, and a rigid tip body with mass matrix
-    ``[[tip_mass, tip_coupling], [tip_coupling, tip_inertia]]`` on
-    ``(v(l), v'(l))`` — the problem of MODEL.md §2 whose exact roots are (13).
+    ``[[M_L, MD], [MD, J_L]]`` on ``(v(l), v'(l))`` — the problem of MODEL.md §2
+    whose exact roots are (13).
 
     Parameters
     ----------
-    length : float
-        Link length ``l`` [m].
-    linear_density : float
-        ``rho`` [kg/m].
-    flexural_rigidity : float
-        ``EI`` [N m^2].
+    link : FlexibleLink
+        The link: ``l`` [m], ``rho`` [kg/m], ``EI`` [N m^2].
     stiffness : float
         Coupling stiffness ``sigma`` [N m/rad] in [0, inf]. ``inf`` removes the base
         rotation exactly (clamp); ``0`` leaves it free (hinge) and the
         zero-frequency rigid rotation is dropped.
-    tip_mass : float, optional
-        ``M_L`` [kg].
-    tip_inertia : float, optional
-        ``J_L`` about the tip [kg m^2].
-    tip_coupling : float, optional
-        ``MD`` [kg m]; the tip mass matrix must be positive semi-definite.
+    tip : TipLoad, optional
+        The tip body ``M_L`` [kg], ``J_L`` about the tip [kg m^2], ``MD`` [kg m];
+        default none.
     n_elements : int, optional
         Number of equal elements (1..100000).
     n_modes : int, optional
@@ -228,21 +220,13 @@ def link_frequencies_fe(
     Raises
     ------
     ParameterError
-        On a non-positive geometry, negative loads, an indefinite tip mass
-        matrix, or mode/element counts out of range.
+        A ``link`` or ``tip`` of the wrong type, a stiffness out of range, or
+        mode/element counts out of range (the link and the tip body checked their
+        own fields when they were built).
     """
-    l = _positive("length", length)
-    rho = _positive("linear_density", linear_density)
-    ei = _positive("flexural_rigidity", flexural_rigidity)
-    sigma = v.stiffness("stiffness", stiffness)
-    m_l = v.non_negative("tip_mass", tip_mass)
-    j_l = v.non_negative("tip_inertia", tip_inertia)
-    md = v.finite("tip_coupling", tip_coupling)
-    if md * md > m_l * j_l * (1.0 + 1e-12):
-        raise ParameterError(
-            "`tip_coupling` must satisfy tip_coupling^2 <= tip_mass * tip_inertia "
-            f"(positive semi-definite tip body); got {md:g}"
-        )
+    link, sigma, tip = link_problem(link, stiffness, tip)
+    l, rho, ei = link.length, link.linear_density, link.flexural_rigidity
+    m_l, j_l, md = tip.mass, tip.inertia, tip.coupling
     n_el = _count("n_elements", n_elements, 1, 100_000)
     K, M = beam_matrices(l, rho, ei, n_el)
     tip_body = np.array([[m_l, md], [md, j_l]])
@@ -401,14 +385,12 @@ class MeshConvergence:
         )
 
 
+@loose_link_form
 def link_frequencies_converged(
-    length: float,
-    linear_density: float,
-    flexural_rigidity: float,
+    link: FlexibleLink,
     stiffness: float,
-    tip_mass: float = 0.0,
-    tip_inertia: float = 0.0,
-    tip_coupling: float = 0.0,
+    tip: TipLoad | None = None,
+    *,
     n_elements: Sequence[int] = (16, 32, 64),
     n_modes: int = 6,
 ) -> MeshConvergence:
@@ -428,17 +410,7 @@ def link_frequencies_converged(
             f"got {counts}"
         )
     rows = [
-        link_frequencies_fe(
-            length,
-            linear_density,
-            flexural_rigidity,
-            stiffness,
-            tip_mass,
-            tip_inertia,
-            tip_coupling,
-            n_elements=n,
-            n_modes=n_modes,
-        )
+        link_frequencies_fe(link, stiffness, tip, n_elements=n, n_modes=n_modes)
         for n in counts
     ]
     return MeshConvergence.from_meshes(counts, rows)

@@ -31,9 +31,9 @@ import numpy as np
 
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm._validate import positive
-from flexarm._validate import stiffness as stiffness_value
 from flexarm.description import ArmDescription, FlexibleLink
-from flexarm.description.tip_load import TipLoad, check_tip_load
+from flexarm.description.link_problem import link_problem
+from flexarm.description.tip_load import TipLoad
 from flexarm.exceptions import ParameterError
 from flexarm.modal._args import check_n_modes, legacy_order
 from flexarm.modal.basis import _bc_rows, validate_dimensionless
@@ -73,10 +73,7 @@ def dimensionless_groups(
     ParameterError
         Stiffness outside ``[0, inf]``, negative or NaN tip values, ``M_L J_L < MD^2``.
     """
-    if not isinstance(link, FlexibleLink):
-        raise ParameterError("`link` must be a FlexibleLink")
-    tip = TipLoad() if tip is None else check_tip_load(tip)
-    sigma = stiffness_value("stiffness", stiffness)
+    link, sigma, tip = link_problem(link, stiffness, tip)
     m_l, j_l, md = tip.mass, tip.inertia, tip.coupling
     l, rho, ei = link.length, link.linear_density, link.flexural_rigidity
     s = math.inf if math.isinf(sigma) else sigma * l / ei

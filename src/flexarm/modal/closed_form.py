@@ -19,42 +19,25 @@ import numpy as np
 from scipy.optimize import brentq
 
 from flexarm._typing import FloatArray
-from flexarm._validate import finite, non_negative, positive
-from flexarm._validate import stiffness as stiffness_value
+from flexarm._validate import non_negative
+from flexarm.description import FlexibleLink, TipLoad
+from flexarm.description.link_problem import (
+    as_tip_load,
+    check_link,
+    link_problem,
+    loose_link_form,
+)
 from flexarm.exceptions import ModalAnalysisError
 from flexarm.modal._args import legacy_order
 
 __all__ = ["delta_1", "delta_2", "paper_frequency_function", "paper_roots"]
 
 
-def _deltas(
-    beta: float,
-    length: float,
-    linear_density: float,
-    flexural_rigidity: float,
-    tip_mass: float,
-    tip_inertia: float,
-    tip_coupling: float,
-) -> tuple[float, float]:
-    """``(Delta_1, Delta_2)`` of (14), (15) at ``beta``, the inputs checked."""
-    vals = {
-        "beta": beta,
-        "length": length,
-        "linear_density": linear_density,
-        "flexural_rigidity": flexural_rigidity,
-        "tip_mass": tip_mass,
-        "tip_inertia": tip_inertia,
-        "tip_coupling": tip_coupling,
-    }
-    out = []
-    for name, v in vals.items():
-        if name in ("length", "linear_density", "flexural_rigidity"):
-            out.append(positive(name, v))
-        elif name in ("beta", "tip_mass", "tip_inertia"):
-            out.append(non_negative(name, v))
-        else:
-            out.append(finite(name, v))
-    b, l, rho, ei, m_l, j_l, md = out
+def _deltas(beta: float, link: FlexibleLink, tip: TipLoad) -> tuple[float, float]:
+    """``(Delta_1, Delta_2)`` of (14), (15) at ``beta`` [1/m] (inputs checked)."""
+    b = non_negative("beta", beta)
+    l, rho, ei = link.length, link.linear_density, link.flexural_rigidity
+    m_l, j_l, md = tip.mass, tip.inertia, tip.coupling
     x = b * l
     c, s, ch, sh = math.cos(x), math.sin(x), math.cosh(x), math.sinh(x)
     d1 = (
@@ -82,82 +65,57 @@ def _deltas(
     return d1, d2
 
 
-def delta_1(
-    beta: float,
-    *,
-    length: float,
-    linear_density: float,
-    tip_mass: float = 0.0,
-    tip_inertia: float = 0.0,
-    tip_coupling: float = 0.0,
-) -> float:
+@loose_link_form
+def delta_1(beta: float, link: FlexibleLink, tip: TipLoad | None = None) -> float:
     """``Delta_1`` of (14) [-].
 
     Parameters
     ----------
     beta : float
         Wavenumber ``beta`` [1/m], ``beta^4 = rho w^2 / EI``.
-    length, linear_density : float
-        ``l`` [m], ``rho`` [kg/m].
-    tip_mass, tip_inertia, tip_coupling : float
-        ``M_L`` [kg], ``J_L`` [kg m^2], ``MD`` [kg m].
+    link : FlexibleLink
+        The link (``l`` [m], ``rho`` [kg/m]; ``EI`` does not enter ``Delta_1``).
+    tip : TipLoad, optional
+        ``M_L`` [kg], ``J_L`` [kg m^2], ``MD`` [kg m]; default none.
 
     Returns
     -------
     float
     """
-    args = (length, linear_density, 1.0, tip_mass, tip_inertia, tip_coupling)
-    return _deltas(beta, *args)[0]
+    return _deltas(beta, check_link(link), as_tip_load(tip))[0]
 
 
-def delta_2(
-    beta: float,
-    *,
-    length: float,
-    linear_density: float,
-    flexural_rigidity: float,
-    tip_mass: float = 0.0,
-    tip_inertia: float = 0.0,
-    tip_coupling: float = 0.0,
-) -> float:
+@loose_link_form
+def delta_2(beta: float, link: FlexibleLink, tip: TipLoad | None = None) -> float:
     """``Delta_2`` of (15) [N m], with the erratum ``M_L J_L beta^4 / rho^2``.
 
     Parameters
     ----------
-    beta, length, linear_density, tip_mass, tip_inertia, tip_coupling : float
-        As in :func:`delta_1`.
-    flexural_rigidity : float
-        ``EI`` [N m^2].
+    beta, link, tip
+        As in :func:`delta_1`; ``EI`` [N m^2] of the link enters here.
 
     Returns
     -------
     float
     """
-    args = (length, linear_density, flexural_rigidity, tip_mass, tip_inertia)
-    return _deltas(beta, *args, tip_coupling)[1]
+    return _deltas(beta, check_link(link), as_tip_load(tip))[1]
 
 
+@loose_link_form
 def paper_frequency_function(
     beta: float,
-    *,
-    length: float,
-    linear_density: float,
-    flexural_rigidity: float,
+    link: FlexibleLink,
     stiffness: float,
-    tip_mass: float = 0.0,
-    tip_inertia: float = 0.0,
-    tip_coupling: float = 0.0,
+    tip: TipLoad | None = None,
 ) -> float:
     """Left side of (13), ``Delta_1 + Delta_2 / sigma``, with both limits exact.
 
-    For ``sigma = inf`` it is ``Delta_1`` (``flexural_rigidity`` is then not used);
-    for ``sigma = 0`` (where (13) multiplied by ``sigma`` is ``Delta_2 = 0``) it
-    returns ``Delta_2 / EI`` [1/m].
+    For ``sigma = inf`` it is ``Delta_1``; for ``sigma = 0`` (where (13) multiplied
+    by ``sigma`` is ``Delta_2 = 0``) it returns ``Delta_2 / EI`` [1/m].
 
     Parameters
     ----------
-    beta, length, linear_density, flexural_rigidity, tip_mass, tip_inertia,
-    tip_coupling : float
+    beta, link, tip
         As in :func:`delta_1` and :func:`delta_2`.
     stiffness : float
         ``sigma`` [N m/rad] in ``[0, inf]``.
@@ -167,28 +125,22 @@ def paper_frequency_function(
     float
         Grows like ``cosh(beta l)``; overflows beyond ``beta l ~ 710``.
     """
-    sigma = stiffness_value("stiffness", stiffness)
-    ei = 1.0 if math.isinf(sigma) else flexural_rigidity
-    d1, d2 = _deltas(
-        beta, length, linear_density, ei, tip_mass, tip_inertia, tip_coupling
-    )
+    link, sigma, tip = link_problem(link, stiffness, tip)
+    d1, d2 = _deltas(beta, link, tip)
     if math.isinf(sigma):
         return d1
     if sigma == 0.0:
-        return d2 / float(flexural_rigidity)
+        return d2 / link.flexural_rigidity
     return d1 + d2 / sigma
 
 
 @legacy_order("n_modes")
+@loose_link_form
 def paper_roots(
-    *,
-    length: float,
-    linear_density: float,
-    flexural_rigidity: float,
+    link: FlexibleLink,
     stiffness: float,
-    tip_mass: float = 0.0,
-    tip_inertia: float = 0.0,
-    tip_coupling: float = 0.0,
+    tip: TipLoad | None = None,
+    *,
     n_modes: int,
     points_per_pi: int = 64,
 ) -> FloatArray:
@@ -201,8 +153,7 @@ def paper_roots(
 
     Parameters
     ----------
-    length, linear_density, flexural_rigidity, stiffness, tip_mass, tip_inertia,
-    tip_coupling : float
+    link, stiffness, tip
         As in :func:`paper_frequency_function`.
     n_modes : int
         Number of roots, >= 1 (keyword; the former ``paper_roots(n_modes, ...)``
@@ -221,19 +172,11 @@ def paper_roots(
     ModalAnalysisError
         Fewer than ``n_modes`` sign changes below ``beta l = 700``.
     """
-    l = float(length)
+    link, sigma, tip = link_problem(link, stiffness, tip)
+    l = link.length
 
     def f(x: float) -> float:
-        return paper_frequency_function(
-            x / l,
-            length=l,
-            linear_density=linear_density,
-            flexural_rigidity=flexural_rigidity,
-            stiffness=stiffness,
-            tip_mass=tip_mass,
-            tip_inertia=tip_inertia,
-            tip_coupling=tip_coupling,
-        )
+        return paper_frequency_function(x / l, link, sigma, tip)
 
     step = math.pi / points_per_pi
     roots: list[float] = []
