@@ -2,52 +2,17 @@
 
 A second physics, independent of the assumed modes: it imports only the arm
 description and the base, so that every assumed-mode result can be checked against it.
+
+``beam`` holds one link (Hermite cubic elements, mesh convergence), ``arm`` the
+whole arm (its frequencies and modes, held or free shafts), ``response`` its time
+response; the package exports each module's ``__all__``.
 """
 
-from flexarm.fe.arm import (
-    ArmFEModel,
-    ArmFEModes,
-    arm_fe_model,
-    arm_frequencies_fe_converged,
-    arm_modes_fe,
-)
-from flexarm.fe.beam import (
-    MeshConvergence,
-    beam_matrices,
-    hermite_mass_matrix,
-    hermite_stiffness_matrix,
-    link_frequencies_converged,
-    link_frequencies_fe,
-    lowest_eigenpairs,
-    observed_order,
-    richardson_extrapolate,
-)
-from flexarm.fe.response import (
-    FEResponse,
-    SineFit,
-    fe_response,
-    fit_sines,
-    paper_initial_displacement,
-)
+from flexarm.fe import arm as _arm
+from flexarm.fe import beam as _beam
+from flexarm.fe import response as _response
+from flexarm.fe.arm import *  # noqa: F403 (the names of arm.__all__)
+from flexarm.fe.beam import *  # noqa: F403
+from flexarm.fe.response import *  # noqa: F403
 
-__all__ = [
-    "ArmFEModel",
-    "ArmFEModes",
-    "FEResponse",
-    "MeshConvergence",
-    "SineFit",
-    "arm_fe_model",
-    "arm_frequencies_fe_converged",
-    "arm_modes_fe",
-    "beam_matrices",
-    "fe_response",
-    "fit_sines",
-    "hermite_mass_matrix",
-    "hermite_stiffness_matrix",
-    "link_frequencies_converged",
-    "link_frequencies_fe",
-    "lowest_eigenpairs",
-    "observed_order",
-    "paper_initial_displacement",
-    "richardson_extrapolate",
-]
+__all__ = sorted([*_arm.__all__, *_beam.__all__, *_response.__all__])
