@@ -32,7 +32,7 @@ from flexarm.modal.basis import (
 )
 from flexarm.modal.count import _count_nb
 
-__all__ = ["solve_frequency_equation"]
+__all__ = ["solve_checked", "solve_frequency_equation"]
 
 
 @numba.njit(cache=True)
@@ -267,7 +267,18 @@ def solve_frequency_equation(
     """
     n = check_n_modes(n_modes)
     s, mu, j, c = validate_dimensionless(s, mu, j, c)
+    return solve_checked(n, s, mu, j, c)
 
+
+def solve_checked(n: int, s: float, mu: float, j: float, c: float) -> FloatArray:
+    """The first ``n`` roots for groups already checked by ``validate_dimensionless``
+    and ``check_n_modes`` (the loop of a grid: no per-point validation).
+
+    Raises
+    ------
+    ModalAnalysisError
+        The roots could not be isolated.
+    """
     roots = np.empty(n)
     status = _solve(n, s, mu, j, c, roots)
     if status != 0:
