@@ -21,14 +21,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from flexarm._typing import ArrayLike, FloatArray
-from flexarm.exceptions import ParameterError
 from flexarm._validate import rigid_body_moments
-from flexarm.modal._args import legacy_order
+from flexarm._version import __version__
+from flexarm.exceptions import ParameterError
+from flexarm.io.netcdf import require_xarray, write_netcdf
+from flexarm.modal._args import check_n_modes, legacy_order
 from flexarm.modal.analysis import dimensionless_groups
 from flexarm.modal.basis import validate_dimensionless
-from flexarm._version import __version__
-from flexarm.io.netcdf import require_xarray, write_netcdf
-from flexarm.modal._args import check_n_modes
 from flexarm.modal.roots import solve_checked, solve_frequency_equation
 from flexarm.plotting.dimensionless import plot_beta_l_map, plot_dimensionless_sweep
 
@@ -399,9 +398,9 @@ def beta_l_map(
 ) -> BetaLMap:
     """``Omega_k = beta_k l`` on the product grid ``s x mu x j x c`` (MODEL.md §2).
 
-    Every point is solved exactly as :func:`~flexarm.modal.roots.solve_frequency_equation`
-    does (roots certified by the Wittrick–Williams count; ``s = 0`` and ``s = inf``
-    exact), with the groups checked once per axis rather than once per point.
+    Every point is solved as :func:`~flexarm.modal.roots.solve_frequency_equation`
+    does (roots certified by the Wittrick–Williams count; ``s = 0`` and
+    ``s = inf`` exact), with the groups checked once per axis, not once per point.
 
     Parameters
     ----------

@@ -122,7 +122,11 @@ def _ends(x: np.ndarray, name: str) -> tuple[np.ndarray, bool, bool]:
 def _strip(ax: Any, y: np.ndarray, values: np.ndarray, norm: Any, label: str) -> None:
     """One column of colour at an exact end of the log axis, labelled."""
     ax.pcolormesh(
-        [0.0, 1.0], _edges(y), values[:, None], norm=norm, cmap="viridis",
+        [0.0, 1.0],
+        _edges(y),
+        values[:, None],
+        norm=norm,
+        cmap="viridis",
         shading="flat",
     )
     ax.set_xticks([0.5], [label], fontsize="x-small")
@@ -132,7 +136,7 @@ def _strip(ax: Any, y: np.ndarray, values: np.ndarray, norm: Any, label: str) ->
 def _edges(y: np.ndarray) -> np.ndarray:
     """Cell edges around the centres ``y`` (the ends at the first and last value)."""
     mid = 0.5 * (y[1:] + y[:-1])
-    return np.concatenate([[y[0]], mid, [y[-1]]]) if y.size > 1 else y + [-0.5, 0.5]
+    return np.concatenate([[y[0]], mid, [y[-1]]]) if y.size > 1 else [*y, -0.5, 0.5]
 
 
 def plot_beta_l_map(
@@ -211,7 +215,7 @@ def plot_beta_l_map(
         ax.set_ylim(mu_[0], mu_[-1])
         ax.set_xlabel(r"$\log_{10} s$, $s = \sigma l / EI$ [-]")
         ax.tick_params(labelleft=False)
-        ax0.set_ylabel(rf"$\mu = M_L / (\rho l)$ [-]" + f"\nmode {k + 1}")
+        ax0.set_ylabel(r"$\mu = M_L / (\rho l)$ [-]" + f"\nmode {k + 1}")
         if hinge is not None:
             _strip(ax0, mu_, hinge, norm, "s→0⁺\n(hinge)")
         else:
