@@ -4,7 +4,8 @@ Submodules: ``basis`` (stable bases, boundary-condition rows, frequency function
 ``count`` (Wittrick–Williams root count), ``roots`` (root isolation and polishing),
 ``frequency`` (the three as one import), ``closed_form`` (the paper's (13)–(15)),
 ``shapes`` (``LinkModes``), ``loads`` (``tip_loads``), ``analysis`` (``link_modes``,
-``modal_analysis``), ``dimensionless`` (``beta_l`` over ``s`` and its plot). No
+``modal_analysis``), ``dimensionless`` (``beta_l`` over ``s`` and its plot,
+``beta_l_map`` over ``s, mu, j, c``). No
 submodule shares a name with a function, so ``flexarm.modal.link_modes`` and
 ``flexarm.modal.tip_loads`` are always the functions. Names are imported lazily so
 that importing ``flexarm`` stays light. Every function taking a mode count takes it as
@@ -21,6 +22,7 @@ __all__ = [
     "LinkModes",
     "TipLoad",
     "beta_l",
+    "beta_l_map",
     "count_roots_below",
     "dimensionless_groups",
     "frequency_determinant",
@@ -33,6 +35,7 @@ __all__ = [
 
 _LAZY = {
     "beta_l": "flexarm.modal.dimensionless",
+    "beta_l_map": "flexarm.modal.dimensionless",
     "count_roots_below": "flexarm.modal.count",
     "dimensionless_groups": "flexarm.modal.analysis",
     "frequency_determinant": "flexarm.modal.basis",

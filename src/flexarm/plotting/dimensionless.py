@@ -135,8 +135,10 @@ def _strip(ax: Any, y: np.ndarray, values: np.ndarray, norm: Any, label: str) ->
 
 def _edges(y: np.ndarray) -> np.ndarray:
     """Cell edges around the centres ``y`` (the ends at the first and last value)."""
+    if y.size == 1:
+        return np.array([y[0] - 0.5, y[0] + 0.5])
     mid = 0.5 * (y[1:] + y[:-1])
-    return np.concatenate([[y[0]], mid, [y[-1]]]) if y.size > 1 else [*y, -0.5, 0.5]
+    return np.concatenate([[y[0]], mid, [y[-1]]])
 
 
 def plot_beta_l_map(

@@ -14,11 +14,13 @@ __all__ = [
     "PAPER_TABLE2_HZ",
     "PAPER_TIP_DEFLECTION",
     "Findings",
+    "FrequencyRatioMap",
     "FrequencyTable",
     "ReleaseRun",
     "StudyResult",
     "TipLoadFit",
     "WholeArmTable",
+    "dimensionless_maps",
     "fit_paper_tip_loads",
     "frequency_table",
     "is_paper_arm",
@@ -28,11 +30,13 @@ __all__ = [
     "simulate_release",
     "static_deflection",
     "study_findings",
+    "whole_arm_ratio",
     "whole_arm_table",
 ]
 
 _LAZY = {
     "Findings": "flexarm.study.findings",
+    "FrequencyRatioMap": "flexarm.study.maps",
     "FrequencyTable": "flexarm.study.table2",
     "PAPER_FREQUENCY_LABELS": "flexarm.study.paper",
     "PAPER_STIFFNESSES": "flexarm.study.paper",
@@ -42,6 +46,7 @@ _LAZY = {
     "StudyResult": "flexarm.study.result",
     "TipLoadFit": "flexarm.study.explain",
     "WholeArmTable": "flexarm.study.arm_modes",
+    "dimensionless_maps": "flexarm.study.maps",
     "fit_paper_tip_loads": "flexarm.study.explain",
     "frequency_table": "flexarm.study.table2",
     "is_paper_arm": "flexarm.study.paper_study",
@@ -51,6 +56,7 @@ _LAZY = {
     "simulate_release": "flexarm.study.transient",
     "static_deflection": "flexarm.study.transient",
     "study_findings": "flexarm.study.findings",
+    "whole_arm_ratio": "flexarm.study.maps",
     "whole_arm_table": "flexarm.study.arm_modes",
 }
 
