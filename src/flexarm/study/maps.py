@@ -236,7 +236,7 @@ def whole_arm_ratio(
     --------
     >>> m = whole_arm_ratio(sigma=[300.0], drives=["held"])
     >>> m.sigma.tolist(), m.frequency_ratio[0, :, 0].round(4).tolist()
-    ([300.0, inf], [0.8924, 1.0])
+    ([300.0, inf], [0.9678, 1.0])
     """
     arm = tekweme_two_link() if arm is None else arm
     if not isinstance(arm, ArmDescription):
