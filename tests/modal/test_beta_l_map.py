@@ -107,8 +107,13 @@ def test_the_map_converges_to_its_ends():
     b = m.beta_l
     np.testing.assert_allclose(b[2], b[3], rtol=1e-6)
     np.testing.assert_allclose(b[1, ..., 1:], b[0, ..., :3], rtol=1e-6)
-    assert np.all(b[1, ..., 0] < 1e-1)
-    assert np.all(b[1, ..., 0] > 0.0)
+    # mode 1 at a soft spring is the rigid rotation on it: w^2 = sigma / J_0 with
+    # J_0 = rho l^3 / 3 + M_L l^2 + J_L (+ 2 MD l) about the joint, so
+    # Omega^4 = s / (1/3 + mu + j + 2 c) (Rayleigh with phi = x; error O(s))
+    mu, j = m.mu[:, None], m.j[None, :]
+    np.testing.assert_allclose(
+        b[1, :, :, 0, 0], (1e-8 / (1.0 / 3.0 + mu + j)) ** 0.25, rtol=1e-6
+    )
 
 
 @settings(max_examples=15, deadline=None)

@@ -209,8 +209,13 @@ def plot_beta_l_map(
             parts.append(values[-1, :, k])
         finite = np.concatenate(parts)
         finite = finite[np.isfinite(finite)]
-        norm = Normalize(float(finite.min()), float(finite.max()))
-        filled = ax.contourf(x, mu_, z, levels=16, norm=norm, cmap="viridis")
+        if finite.size == 0:
+            raise ParameterError(f"`beta_l` has no finite value for mode {k + 1}")
+        low, high = float(finite.min()), float(finite.max())
+        norm = Normalize(low, high)
+        # one colour scale for the contours and both end strips
+        levels = np.linspace(low, high, 17)
+        filled = ax.contourf(x, mu_, z, levels=levels, norm=norm, cmap="viridis")
         lines = ax.contour(x, mu_, z, levels=8, colors="k", linewidths=0.5)
         ax.clabel(lines, fontsize="x-small", fmt="%.2f")
         ax.set_xlim(x[0], x[-1])
