@@ -5,6 +5,8 @@ from __future__ import annotations
 import importlib
 from types import ModuleType
 
+from flexarm.exceptions import MissingExtraError
+
 __all__ = ["optional_import"]
 
 
@@ -25,9 +27,9 @@ def optional_import(module: str, extra: str) -> ModuleType:
 
     Raises
     ------
-    ModuleNotFoundError
-        ``module`` is not installed; the message reads
-        ``... pip install "flexarm[EXTRA]"``.
+    MissingExtraError
+        ``module`` is not installed (a ModuleNotFoundError); the message reads
+        ``... pip install "flexarm[EXTRA]"``. The CLI prints it as one line, exit 2.
 
     Examples
     --------
@@ -40,7 +42,7 @@ def optional_import(module: str, extra: str) -> ModuleType:
         missing = err.name
         if missing is not None and missing not in (module, module.split(".")[0]):
             raise  # the module is there but one of its own imports is missing
-        raise ModuleNotFoundError(
+        raise MissingExtraError(
             f"`{module}` is needed here but not installed; install it with "
             f'pip install "flexarm[{extra}]"',
             name=module,

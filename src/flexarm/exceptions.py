@@ -6,6 +6,7 @@ __all__ = [
     "ConfigError",
     "FlexarmError",
     "FlexarmWarning",
+    "MissingExtraError",
     "ModalAnalysisError",
     "ModelError",
     "ParameterError",
@@ -39,6 +40,11 @@ class SimulationError(FlexarmError, RuntimeError):
     def __init__(self, message: str, partial: object | None = None) -> None:
         super().__init__(message)
         self.partial = partial
+
+
+class MissingExtraError(FlexarmError, ModuleNotFoundError):
+    """An optional dependency is not installed; the message names the flexarm extra
+    (``pip install "flexarm[EXTRA]"``) that provides it."""
 
 
 class FlexarmWarning(UserWarning):

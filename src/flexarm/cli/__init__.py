@@ -5,8 +5,8 @@ Subcommands live in ``flexarm.cli._<name>`` modules (``_modes``, ``_simulate``,
 exists is registered, and each provides ``add_args(parser)`` and ``run(args) -> int``.
 
 Exit status: 0 success; 2 bad input (`ParameterError`, `ConfigError`, a missing or
-unreadable file, malformed TOML, a usage error) with one line
-``flexarm: error: ...`` on stderr; 1 a run that failed (`SimulationError`,
+unreadable file, malformed TOML, a usage error, an optional extra not installed)
+with one line ``flexarm: error: ...`` on stderr; 1 a run that failed (`SimulationError`,
 `ModalAnalysisError`), or an internal error (an exception that escaped a subcommand:
 one line ``flexarm: internal error: ...``). ``--debug`` shows the traceback too.
 """
@@ -22,7 +22,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from flexarm.exceptions import FlexarmError, FlexarmWarning, ParameterError
+from flexarm.exceptions import (
+    FlexarmError,
+    FlexarmWarning,
+    MissingExtraError,
+    ParameterError,
+)
 
 _default_showwarning = warnings.showwarning
 
@@ -169,7 +174,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             warnings.simplefilter("default", FlexarmWarning)
             warnings.showwarning = _show_warning
             return int(args._run(args))
-    except (ParameterError, OSError) as err:  # incl. ConfigError, FileNotFoundError
+    except (ParameterError, OSError, MissingExtraError) as err:
+        # incl. ConfigError, FileNotFoundError; an extra to install
         status, err_ = 2, err
     except FlexarmError as err:  # SimulationError, ModalAnalysisError, ModelError
         status, err_ = 1, err

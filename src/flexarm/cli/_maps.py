@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 
 from flexarm import _validate as v
 from flexarm.cli import _args
@@ -80,11 +79,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``flexarm maps``; return the exit status."""
-    try:
-        require_xarray()
-    except ModuleNotFoundError as err:
-        print(f"flexarm: error: {' '.join(str(err).split())}", file=sys.stderr)
-        return 2
+    require_xarray()  # before the work: a missing extra is one line, exit 2
     from flexarm.study.maps import dimensionless_maps
 
     result = dimensionless_maps(

@@ -12,8 +12,8 @@ once; :func:`loose_link_form` keeps the former loose-float calls
 from __future__ import annotations
 
 import functools
-import numbers
 import inspect
+import numbers
 import warnings
 from collections.abc import Callable
 from typing import Any, TypeVar
