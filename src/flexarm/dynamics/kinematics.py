@@ -28,9 +28,11 @@ from flexarm.modal.shapes import LinkModes, gauss_legendre_nodes
 
 __all__ = [
     "KINEMATICS",
+    "ArmOutline",
     "Frames",
     "KinematicsFlags",
     "S",
+    "arm_outline",
     "frames",
     "joint_positions",
     "kinematics_flags",
@@ -260,6 +262,19 @@ def point_positions(
     xs = np.atleast_1d(np.asarray(x, dtype=float))
     qv = np.asarray(q, dtype=float)
     W, r, _, _ = frames(qv, modes, kinematics=kinematics)
+    return _points(link, xs, qv, modes, W, r, kinematics)
+
+
+def _points(
+    link: int,
+    xs: FloatArray,
+    qv: FloatArray,
+    modes: Sequence[LinkModes],
+    W: FloatArray,
+    r: FloatArray,
+    kinematics: str,
+) -> FloatArray:
+    """``p_i(x)`` of :func:`point_positions` from the frames ``W``, ``r`` of ``qv``."""
     delta = _split(qv, modes)[link]
     y = delta @ modes[link].shape(xs)
     if kinematics_flags(kinematics).foreshortening:
@@ -268,6 +283,61 @@ def point_positions(
     else:
         local = np.stack([xs, y])  # (2, k)
     return (r[link][:, None] + W[link] @ local).T
+
+
+class ArmOutline(NamedTuple):
+    """The drawn arm in one configuration; unpacks as ``joints, links``.
+
+    Attributes
+    ----------
+    joints : ndarray, shape (n + 1, 2)
+        Joint positions ``r_1 .. r_(n+1)`` [m]; the last row is the tip (payload).
+    links : ndarray, shape (n, k, 2)
+        Points ``p_i(x)`` [m] at ``k`` equally spaced abscissae ``x`` in
+        ``[0, l_i]`` along each link, base to tip.
+    """
+
+    joints: FloatArray
+    links: FloatArray
+
+
+def arm_outline(
+    q: ArrayLike,
+    modes: Sequence[LinkModes],
+    *,
+    kinematics: str = "small-slope",
+    n_points: int = 41,
+) -> ArmOutline:
+    """The deformed arm as points: joints and ``n_points`` points along each link.
+
+    Parameters
+    ----------
+    q : array_like, shape (n_q,)
+        Generalised coordinates [rad, m].
+    modes : sequence of LinkModes
+        The links' assumed modes.
+    kinematics : str, default "small-slope"
+        As in :func:`frames`.
+    n_points : int, default 41
+        Points per link (>= 2), ``x = linspace(0, l_i, n_points)``.
+
+    Returns
+    -------
+    ArmOutline
+        ``joints`` (n + 1, 2) and ``links`` (n, n_points, 2) [m]; ``links[i, 0]`` is
+        ``r_i`` and ``links[i, -1]`` is ``r_(i+1)`` (same formula, (2) of MODEL.md §3).
+    """
+    if isinstance(n_points, bool) or not isinstance(n_points, int) or n_points < 2:
+        raise ParameterError(f"`n_points` must be an integer >= 2; got {n_points!r}")
+    qv = np.asarray(q, dtype=float)
+    W, r, _, _ = frames(qv, modes, kinematics=kinematics)
+    links = np.stack(
+        [
+            _points(i, np.linspace(0.0, lm.length, n_points), qv, modes, W, r, kinematics)
+            for i, lm in enumerate(modes)
+        ]
+    )
+    return ArmOutline(joints=r, links=links)
 
 
 def point_velocities(

@@ -1,4 +1,4 @@
-"""A text progress bar for long simulations, drawn on stderr when it is a terminal."""
+"""A text progress bar for long runs, drawn on stderr when it is a terminal."""
 
 from __future__ import annotations
 
@@ -28,6 +28,11 @@ class ProgressBar:
         Characters of the bar itself.
     force : bool
         Draw even if ``stream`` is not a terminal (tests).
+    label : str
+        The word before the bar (``"simulating"``; ``"rendering"`` for frames).
+    counter : str, optional
+        Count items instead of simulated time: ``"frame"`` reads
+        ``frame 12/31`` where a simulation reads ``t = 0.5/1 s``.
     """
 
     def __init__(
@@ -39,12 +44,16 @@ class ProgressBar:
         delay: float = 1.0,
         width: int = 30,
         force: bool = False,
+        label: str = "simulating",
+        counter: str | None = None,
     ) -> None:
         self.t_start = float(t_start)
         self.t_end = float(t_end)
         self.stream = sys.stderr if stream is None else stream
         self.delay = float(delay)
         self.width = int(width)
+        self.label = label
+        self.counter = counter
         isatty = getattr(self.stream, "isatty", None)
         self.enabled = force or bool(isatty is not None and isatty())
         self._t0 = time.perf_counter()
@@ -60,10 +69,14 @@ class ProgressBar:
         f = self.fraction(t)
         full = round(f * self.width)
         eta = elapsed * (1.0 - f) / f if f > 0 else float("nan")
+        where = (
+            f"t = {t:.3g}/{self.t_end:.3g} s"
+            if self.counter is None
+            else f"{self.counter} {t:.0f}/{self.t_end:.0f}"
+        )
         return (
-            f"\rsimulating [{'#' * full}{'.' * (self.width - full)}] {100 * f:5.1f}% "
-            f"t = {t:.3g}/{self.t_end:.3g} s, {elapsed:.1f} s elapsed, "
-            f"~{eta:.1f} s left"
+            f"\r{self.label} [{'#' * full}{'.' * (self.width - full)}] {100 * f:5.1f}% "
+            f"{where}, {elapsed:.1f} s elapsed, ~{eta:.1f} s left"
         )
 
     def __call__(self, t: float) -> None:

@@ -15,7 +15,10 @@ import numpy as np
 from flexarm._typing import FloatArray
 
 if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+
     from flexarm.dynamics.model import ArmModel
+    from flexarm.plotting.animation import ArmAnimation
 
 __all__ = ["Solution", "contract_columns", "metadata_path", "write_csv"]
 
@@ -449,3 +452,68 @@ class Solution:
         from flexarm.plotting.timeplot import plot_response
 
         return plot_response(self, path=path)
+
+    def animate(
+        self,
+        path: str | Path | None = None,
+        *,
+        fps: float = 30.0,
+        scale: float = 1.0,
+        trace: bool = False,
+        dpi: float = 100.0,
+        limits: Sequence[float] | None = None,
+        title: str | None = None,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> ArmAnimation:
+        """The arm in motion: the deformed links, hubs, tip and a time label.
+
+        One frame per ``1 / fps`` s of simulated time, ``floor(duration fps) + 1``
+        frames, interpolated between the samples (cubic Hermite with the rates); the
+        links drawn from their mode shapes by the kinematics of MODEL.md §3 with every
+        deflection times ``scale`` (:mod:`flexarm.simulation.animation`).
+
+        Parameters
+        ----------
+        path : str or Path, optional
+            Also write it: ``.gif`` (Pillow), ``.mp4`` (ffmpeg; without ffmpeg a
+            warning and the ``.gif`` beside it) or ``.html``.
+        fps : float, default 30
+            Frames per second of simulated time (and of playback).
+        scale : float, default 1
+            Deflection scale [-], written on every frame.
+        trace : bool
+            Draw the tip's path.
+        dpi : float, default 100
+            Resolution [pixel/in]; the frames are 6.4 in wide.
+        limits : sequence of 4 float, optional
+            Axis range ``(x_min, x_max, y_min, y_max)`` [m]; default: the whole run.
+        title : str, optional
+            Default: the arm, the shafts and the scenario.
+        progress : callable, optional
+            ``progress(frame, n_frames)`` while the file is written.
+
+        Returns
+        -------
+        ArmAnimation
+            ``to_jshtml()`` for notebooks, ``save(path)``, ``pixel(points)``.
+        """
+        from flexarm.simulation.animation import arm_frames
+
+        frames = arm_frames(
+            self.t,
+            self.q,
+            self.model.modes,
+            qd=self.qd,
+            fps=fps,
+            scale=scale,
+            kinematics=self.model.kinematics,
+        )
+        if title is None:
+            title = (
+                f"{self.model.arm.name}: shafts {self.shafts}, {self.scenario} "
+                "initial state"
+            )
+        anim = frames.animate(trace=trace, dpi=dpi, limits=limits, title=title)
+        if path is not None:
+            anim.save(path, progress=progress)
+        return anim
