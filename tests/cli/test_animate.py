@@ -53,7 +53,7 @@ def _blobs(frame, colour, tol=60.0):
 def _joints(q, modes, scale, rotation=False):
     """r_1..r_(n+1) of MODEL.md §3 in complex form: W_i = W_(i-1) (1 + i y'_(i-1)(l))
     exp(i theta_i), r_(i+1) = r_i + W_i (l_i + i y_i(l_i)); deflections times scale.
-    ``rotation``: the tip matrix exp(i y') instead (not MODEL.md §3: a wrong drawing)."""
+    ``rotation``: the tip matrix exp(i y') instead (not MODEL.md §3: wrong here)."""
     n = len(modes)
     r = [0j]
     W = 1.0 + 0j
@@ -171,7 +171,9 @@ def test_solution_animate_pixel_matches_frames(tmp_path):
     assert "<script" in html
 
 
-def test_mp4_without_ffmpeg_warns_and_writes_the_gif(release, tmp_path, monkeypatch, capsys):
+def test_mp4_without_ffmpeg_warns_and_writes_the_gif(
+    release, tmp_path, monkeypatch, capsys
+):
     run, _ = release
     monkeypatch.setattr(shutil, "which", lambda name: None)
     out = tmp_path / "arm.mp4"

@@ -21,10 +21,17 @@ import numpy as np
 from scipy.linalg import eigh
 
 from flexarm._typing import ArrayLike, FloatArray
+from flexarm.dynamics.kinematics import ArmOutline, arm_outline
 from flexarm.dynamics.model import ArmModel
 from flexarm.exceptions import ParameterError
 
-__all__ = ["WholeArmModes", "gravity_stiffness", "whole_arm_modes"]
+__all__ = [
+    "ModeOutlines",
+    "WholeArmModes",
+    "gravity_stiffness",
+    "mode_outlines",
+    "whole_arm_modes",
+]
 
 #: Eigenvalues below this fraction of the largest one are zero-frequency modes.
 ZERO_TOLERANCE = 1e-12
@@ -217,4 +224,97 @@ def whole_arm_modes(
         omega=np.sqrt(np.maximum(lam, 0.0)),
         mode_shapes=shapes,
         labels=model.coordinate_labels,
+    )
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class ModeOutlines:
+    """The whole-arm mode shapes drawn as the deformed arm.
+
+    Attributes
+    ----------
+    undeformed : ArmOutline
+        The arm at ``q0`` (joints (n + 1, 2), links (n, k, 2)) [m].
+    deformed : tuple of ArmOutline
+        The arm displaced along each mode j (column ``v_j`` of ``mode_shapes``),
+        linearised: ``p(q0) + a_j dp/dq(q0) v_j`` for every drawn point [m].
+    amplitudes : ndarray, shape (n_modes,)
+        ``a_j`` [-] (on the mass-normalised ``v_j``): the largest displacement of a
+        drawn point is ``size`` times the arm's length.
+    frequencies_hz : ndarray, shape (n_modes,)
+        The modes' natural frequencies [Hz].
+    shafts : str
+        As in :class:`WholeArmModes`.
+    """
+
+    undeformed: ArmOutline
+    deformed: tuple[ArmOutline, ...]
+    amplitudes: FloatArray
+    frequencies_hz: FloatArray
+    shafts: str
+
+
+def mode_outlines(
+    modes: WholeArmModes,
+    model: ArmModel,
+    *,
+    size: float = 0.15,
+    n_points: int = 41,
+) -> ModeOutlines:
+    """Each whole-arm mode as the deformed arm, by the kinematics of MODEL.md §3.
+
+    Parameters
+    ----------
+    modes : WholeArmModes
+        From :func:`whole_arm_modes` of ``model``.
+    model : ArmModel
+        The model (its link modes give ``y_i(x)``, its ``kinematics`` the drawing).
+    size : float, default 0.15
+        The largest displacement of a point of the arm, as a fraction of the arm's
+        length ``sum l_i`` [-]; in (0, 1].
+    n_points : int
+        Points along each link.
+
+    Returns
+    -------
+    ModeOutlines
+        The arm at ``q0`` and displaced by ``a_j dp/dq v_j`` (the linear mode: the
+        outline's derivative along ``v_j``, by central differences of
+        :func:`flexarm.dynamics.kinematics.arm_outline`), ``a_j`` such that every
+        mode is drawn equally large whatever its normalisation.
+    """
+    if not (isinstance(size, int | float) and 0.0 < size <= 1.0):
+        raise ParameterError(f"`size` must be in (0, 1]; got {size!r}")
+    q0 = modes.q0
+    reach = float(sum(lm.length for lm in model.modes))
+
+    def outline(q: FloatArray) -> ArmOutline:
+        return arm_outline(
+            q, model.modes, kinematics=model.kinematics, n_points=n_points
+        )
+
+    base = outline(q0)
+    amplitudes, deformed = [], []
+    for j in range(modes.mode_shapes.shape[1]):
+        v = modes.mode_shapes[:, j]
+        eps = 1e-6 / max(float(np.max(np.abs(v))), 1e-300)
+        # a mode is linear: every drawn point moves along the derivative of the
+        # outline in the direction v (central difference, error ~ eps^2)
+        up, down = outline(q0 + eps * v), outline(q0 - eps * v)
+        d_links = (up.links - down.links) / (2 * eps)
+        d_joints = (up.joints - down.joints) / (2 * eps)
+        rate = float(np.max(np.hypot(d_links[..., 0], d_links[..., 1])))
+        a = size * reach / rate if rate > 0.0 else 0.0
+        amplitudes.append(a)
+        deformed.append(
+            ArmOutline(
+                joints=base.joints + a * d_joints, links=base.links + a * d_links
+            )
+        )
+    return ModeOutlines(
+        undeformed=base,
+        deformed=tuple(deformed),
+        amplitudes=np.array(amplitudes),
+        frequencies_hz=modes.frequencies_hz,
+        shafts=modes.shafts,
     )

@@ -108,6 +108,7 @@ def run(args: argparse.Namespace) -> int:
     from flexarm.plotting.animation import ANIMATION_SUFFIXES
     from flexarm.simulation.animation import arm_frames, read_run, run_coordinates
     from flexarm.simulation.progress import ProgressBar
+    from flexarm.simulation.solution import metadata_path
 
     out = Path(args.out)
     if out.suffix.lower() not in ANIMATION_SUFFIXES:
@@ -116,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
         )
     _args.check_output_dirs(("--out", out))
     arm = _args.load_arm(args)
-    table = read_run(args.run_csv)
+    table = read_run(args.run_csv, metadata_path(args.run_csv))
     q, qd = run_coordinates(table, arm.modes_per_link)
     _check_sidecar(table.metadata, arm, args.run_csv)
     meta = table.metadata or {}

@@ -16,6 +16,27 @@ __all__ = ["add_args", "run"]
 
 #: Points of the frequency axis drawn by ``--bode``.
 _BODE_POINTS = 600
+#: ``--input`` choices: the input names they select are ``NAME_i``.
+_BODE_INPUTS = ("u", "theta_ref")
+
+
+def _bode_inputs(inputs: tuple[str, ...], kind: str | None) -> list[int]:
+    """Columns of ``B`` drawn by ``--bode``: all, or the inputs ``KIND_i``."""
+    if kind is None:
+        return list(range(len(inputs)))
+    prefix = f"{kind}_"
+    picked = [
+        k
+        for k, name in enumerate(inputs)
+        if name.startswith(prefix) and name[len(prefix) :].isdigit()
+    ]
+    if not picked:
+        needs = "--shafts free" if kind == "u" else "--shafts servo"
+        raise ParameterError(
+            f"`--input {kind}` selects the inputs {kind}_i of `{needs}`; this "
+            f"model's inputs are {', '.join(inputs)}"
+        )
+    return picked
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
@@ -45,7 +66,19 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         help="write the model: MATLAB (for ss(A,B,C,D,'StateName',StateName,..)), "
         "JSON or NumPy",
     )
-    _args.add_figure(parser, "draw the Bode diagram to this file", flag="--bode")
+    _args.add_figure(
+        parser,
+        "draw the Bode diagram (magnitude and phase of each output over each input) "
+        "to this file",
+        flag="--bode",
+    )
+    parser.add_argument(
+        "--input",
+        choices=_BODE_INPUTS,
+        default=None,
+        help="with --bode: draw only over the joint torques u_i (--shafts free) or "
+        "the servo references theta_ref_i (--shafts servo); default every input",
+    )
 
 
 def _bode_axis(freqs: Any) -> Any:
@@ -99,9 +132,12 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError(
             f"`--out` must end in .mat, .json or .npz; got {out.name!r}"
         )
+    if args.input is not None and not args.bode:
+        raise ParameterError("`--input` chooses the inputs of `--bode`; give `--bode`")
     _args.check_output_dirs(("--out", out), ("--bode", args.bode))
     model = assemble_model(arm, damping=args.damping, kinematics=args.kinematics)
     lin = linearize(model, shafts=args.shafts, kp=kp, kd=kd, outputs=args.outputs)
+    columns = _bode_inputs(lin.inputs, args.input) if args.bode else []
     notices = sys.stderr if args.json else sys.stdout
     if args.json:
         sys.stdout.write(json.dumps(lin.as_dict(), allow_nan=False) + "\n")
@@ -116,10 +152,10 @@ def run(args: argparse.Namespace) -> int:
         f = _bode_axis(lin.frequencies_hz)
         plot_bode(
             f,
-            lin.frequency_response(f),
-            inputs=lin.inputs,
+            lin.frequency_response(f)[:, columns],
+            inputs=[lin.inputs[k] for k in columns],
             outputs=lin.outputs,
-            input_units=lin.input_units,
+            input_units=[lin.input_units[k] for k in columns],
             output_units=lin.output_units,
             title=f"{lin.name}, shafts {lin.shafts}",
             path=args.bode,

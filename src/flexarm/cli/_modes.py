@@ -7,6 +7,7 @@ import json
 import math
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from flexarm.cli import _args
@@ -42,7 +43,12 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         help="leave out the tip first-moment term MD (as De Luca & Siciliano 1991 do)",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    _args.add_figure(parser, "draw the mode shapes to this file")
+    _args.add_figure(
+        parser,
+        "draw the link mode shapes to this file; with --whole-arm, the whole-arm "
+        "modes as the deformed arm (one panel per mode) and the link modes to "
+        "FILE_links.png",
+    )
     parser.add_argument(
         "--whole-arm",
         action="store_true",
@@ -102,7 +108,7 @@ def _whole_arm(
     link_modes: Sequence[LinkModes],
     shafts: str,
     theta_ref: list[float] | None,
-) -> dict[str, Any]:
+) -> tuple[dict[str, Any], tuple[Any, Any]]:
     import numpy as np
 
     from flexarm.analysis.whole_arm import whole_arm_modes
@@ -112,7 +118,34 @@ def _whole_arm(
     result = whole_arm_modes(model, shafts=shafts, theta_ref=theta_ref)
     freqs = np.sort(np.asarray(result.frequencies_hz, dtype=float))
     out = [0.0 if abs(f) < _ZERO_HZ else float(f) for f in freqs]
-    return {"shafts": shafts, "frequencies_hz": out}
+    return {"shafts": shafts, "frequencies_hz": out}, (result, model)
+
+
+def _links_path(path: str) -> Path:
+    """``arm.png`` -> ``arm_links.png``: the link modes beside the whole-arm figure."""
+    p = Path(path)
+    return p.with_name(f"{p.stem}_links{p.suffix}")
+
+
+def _plot_whole_arm(arm: ArmDescription, result: Any, model: Any, path: str) -> None:
+    """The whole-arm modes as the deformed arm, one panel per mode (MODEL.md §3)."""
+    import numpy as np
+
+    from flexarm.analysis.whole_arm import mode_outlines
+    from flexarm.plotting.modes import plot_arm_modes
+
+    drawn = mode_outlines(result, model)
+    labels = [
+        f"mode {j + 1}: " + ("0 Hz (mechanism)" if abs(f) < _ZERO_HZ else f"{f:.4g} Hz")
+        for j, f in enumerate(drawn.frequencies_hz)
+    ]
+    fig = plot_arm_modes(
+        drawn.undeformed.links,
+        np.stack([d.links for d in drawn.deformed]),
+        labels=labels,
+        title=f"{arm.name}: whole-arm modes, shafts {drawn.shafts}",
+    )
+    fig.savefig(path, dpi=120)
 
 
 def _format_table(
@@ -162,22 +195,28 @@ def run(args: argparse.Namespace) -> int:
 
     link_modes = modal_analysis(arm, theta_ref=theta, coupling=coupling)
     report = modes_report(arm, link_modes)
+    _args.check_output_dirs(("--plot", args.plot))
+    links_plot = args.plot
     if args.whole_arm:
-        report["whole_arm"] = _whole_arm(arm, link_modes, args.shafts or "held", theta)
+        report["whole_arm"], (result, model) = _whole_arm(
+            arm, link_modes, args.shafts or "held", theta
+        )
+        if args.plot:  # the whole arm in FILE, the link modes beside it
+            _plot_whole_arm(arm, result, model, args.plot)
+            links_plot = str(_links_path(args.plot))
     if args.plot:
         from flexarm.plotting.modes import plot_mode_shapes
 
         fig = plot_mode_shapes(link_modes, title=arm.name)
-        fig.savefig(args.plot, dpi=120)
-        import matplotlib.pyplot as plt
-
-        plt.close(fig)
+        fig.savefig(links_plot, dpi=120)
 
     if args.json:
         sys.stdout.write(json.dumps(report, allow_nan=False) + "\n")
     else:
         theta_text = "fully stretched" if theta is None else f"theta_ref = {theta} rad"
         print(_format_table(arm, report, coupling, theta_text))
+        if args.plot and args.whole_arm:
+            print(f"whole-arm mode shapes written to {args.plot}")
         if args.plot:
-            print(f"mode shapes written to {args.plot}")
+            print(f"mode shapes written to {links_plot}")
     return 0

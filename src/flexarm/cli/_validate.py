@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 import math
 import time
+from typing import Any
 
 from flexarm._validate import MAX_MODES, MIN_MODES
 from flexarm.cli import _args
 from flexarm.exceptions import ParameterError
+from flexarm.simulation.progress import StepProgress
 
 __all__ = ["add_args", "run"]
 
@@ -65,19 +67,12 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-plot", action="store_true", help="do not draw the plot")
 
 
-def run(args: argparse.Namespace) -> int:
-    """Execute ``flexarm validate``; return the exit status."""
+def _study(
+    args: argparse.Namespace, arm: Any, shafts: tuple[str, ...], bar: StepProgress
+) -> Any:
     from flexarm.study.validation import validation_study
 
-    arm = _args.load_arm(args)
-    if arm.gravity != 0.0:
-        raise ParameterError(
-            f"`gravity` must be 0 for `flexarm validate` (the FE reference is "
-            f"linear, horizontal plane); got {arm.gravity:g}"
-        )
-    shafts = ("free", "held") if args.shafts == "both" else (args.shafts,)
-    start = time.perf_counter()
-    study = validation_study(
+    return validation_study(
         arm,
         modes_max=args.modes_max,
         shafts=shafts,
@@ -88,7 +83,25 @@ def run(args: argparse.Namespace) -> int:
             if args.kinematics == "both"
             else (args.kinematics,)
         ),
+        progress=bar,
     )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Execute ``flexarm validate``; return the exit status."""
+    arm = _args.load_arm(args)
+    if arm.gravity != 0.0:
+        raise ParameterError(
+            f"`gravity` must be 0 for `flexarm validate` (the FE reference is "
+            f"linear, horizontal plane); got {arm.gravity:g}"
+        )
+    shafts = ("free", "held") if args.shafts == "both" else (args.shafts,)
+    start = time.perf_counter()
+    bar = StepProgress("validate")  # stderr, a terminal only, after 1 s
+    try:
+        study = _study(args, arm, shafts, bar)
+    finally:
+        bar.close()
     files = study.write(args.out, plot=not args.no_plot)
     elapsed = time.perf_counter() - start
     for case, conv in study.frequencies.items():

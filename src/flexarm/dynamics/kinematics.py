@@ -333,7 +333,9 @@ def arm_outline(
     W, r, _, _ = frames(qv, modes, kinematics=kinematics)
     links = np.stack(
         [
-            _points(i, np.linspace(0.0, lm.length, n_points), qv, modes, W, r, kinematics)
+            _points(
+                i, np.linspace(0.0, lm.length, n_points), qv, modes, W, r, kinematics
+            )
             for i, lm in enumerate(modes)
         ]
     )

@@ -60,7 +60,7 @@ _HEIGHTS = (1.6, 6.0)
 
 
 def frame_count(duration: float, fps: float) -> int:
-    """Frames of an animation of ``duration`` [s] at ``fps`` frames per simulated second.
+    """Frames of an animation of ``duration`` [s] at ``fps`` per simulated second.
 
     ``floor(duration * fps) + 1``: a frame at ``t_0 + k / fps`` for every ``k`` with
     ``k / fps <= duration`` (a relative 1e-9 allowance for round-off in ``duration``).
@@ -74,7 +74,7 @@ def frame_count(duration: float, fps: float) -> int:
         raise ParameterError(f"`fps` must be a finite number > 0; got {fps!r}")
     if not (math.isfinite(duration) and duration >= 0.0):
         raise ParameterError(f"`duration` must be finite and >= 0 s; got {duration!r}")
-    return int(math.floor(duration * fps * (1.0 + 1e-9) + 1e-9)) + 1
+    return math.floor(duration * fps * (1.0 + 1e-9) + 1e-9) + 1
 
 
 class ArmAnimation:
@@ -125,7 +125,7 @@ class ArmAnimation:
     def size(self) -> tuple[int, int]:
         """Width and height of a written frame [pixel]."""
         w, h = self.figure.get_size_inches() * self.dpi
-        return int(round(w)), int(round(h))
+        return round(float(w)), round(float(h))
 
     def pixel(self, points: ArrayLike) -> np.ndarray:
         """Where points [m] are drawn in a written frame: (column, row) [pixel].
@@ -162,7 +162,8 @@ class ArmAnimation:
 
     def to_jshtml(self) -> str:
         """The animation as an HTML/JavaScript player (for Jupyter notebooks)."""
-        return str(self.animation.to_jshtml(fps=self.fps))
+        rate: Any = self.fps  # matplotlib takes any number (its stubs say int)
+        return str(self.animation.to_jshtml(fps=rate))
 
     def _repr_html_(self) -> str:
         return self.to_jshtml()
@@ -204,15 +205,17 @@ class ArmAnimation:
         suffix = target.suffix.lower()
         if suffix not in ANIMATION_SUFFIXES:
             raise ParameterError(
-                f"`path` must end in {', '.join(ANIMATION_SUFFIXES)}; got {target.name!r}"
+                f"`path` must end in {', '.join(ANIMATION_SUFFIXES)}; "
+                f"got {target.name!r}"
             )
         if suffix == ".html":
             target.write_text(self.to_jshtml())
             return target
         writer: Any
+        rate: Any = self.fps  # matplotlib takes any number (its stubs say int)
         if suffix == ".mp4":
             if shutil.which("ffmpeg") is not None:
-                writer = FFMpegWriter(fps=self.fps)
+                writer = FFMpegWriter(fps=rate)
             else:
                 gif = target.with_suffix(".gif")
                 warnings.warn(
@@ -221,9 +224,9 @@ class ArmAnimation:
                     FlexarmWarning,
                     stacklevel=2,
                 )
-                target, writer = gif, PillowWriter(fps=self.fps)
+                target, writer = gif, PillowWriter(fps=rate)
         else:
-            writer = PillowWriter(fps=self.fps)
+            writer = PillowWriter(fps=rate)
         self.figure.set_dpi(self.dpi)
         self.animation.save(
             str(target), writer=writer, dpi=self.dpi, progress_callback=progress

@@ -29,7 +29,6 @@ from flexarm.dynamics.kinematics import arm_outline, kinematics_flags
 from flexarm.exceptions import ParameterError
 from flexarm.modal.shapes import LinkModes
 from flexarm.plotting.animation import ArmAnimation, animate_arm, frame_count
-from flexarm.simulation.solution import metadata_path
 
 __all__ = [
     "ArmFrames",
@@ -103,8 +102,11 @@ class RunTable:
         return self.columns["t"]
 
 
-def read_run(path: str | Path) -> RunTable:
+def read_run(path: str | Path, sidecar: str | Path | None = None) -> RunTable:
     """Read a CSV written by ``flexarm simulate``/``move`` (:meth:`Solution.to_csv`).
+
+    ``sidecar``: its JSON metadata (``flexarm.simulation.metadata_path(path)``),
+    read if the file exists.
 
     Raises
     ------
@@ -135,8 +137,12 @@ def read_run(path: str | Path) -> RunTable:
     t = columns["t"]
     if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0.0):
         raise ParameterError(f"{p}: column `t` must increase strictly")
-    meta_file = metadata_path(p)
-    meta = json.loads(meta_file.read_text()) if meta_file.is_file() else None
+    meta = None
+    if sidecar is not None and Path(sidecar).is_file():
+        try:
+            meta = json.loads(Path(sidecar).read_text())
+        except json.JSONDecodeError as err:
+            raise ParameterError(f"{sidecar}: not JSON ({err})") from None
     return RunTable(path=p, columns=columns, metadata=meta)
 
 
@@ -168,10 +174,14 @@ def run_coordinates(
     cols = table.columns
     n = len(modes_per_link)
     have_links = sum(1 for k in cols if k.startswith("theta_") and k[6:].isdigit())
-    have = {}
+    have: dict[int, int] = {}
     for name in cols:
         parts = name.split("_")
-        if len(parts) == 3 and parts[0] == "delta" and all(p.isdigit() for p in parts[1:]):
+        if (
+            len(parts) == 3
+            and parts[0] == "delta"
+            and all(p.isdigit() for p in parts[1:])
+        ):
             i = int(parts[1])
             have[i] = max(have.get(i, 0), int(parts[2]))
     if not have:

@@ -6,7 +6,7 @@ import sys
 import time
 from typing import TextIO
 
-__all__ = ["ProgressBar"]
+__all__ = ["ProgressBar", "StepProgress"]
 
 
 class ProgressBar:
@@ -87,6 +87,64 @@ class ProgressBar:
         if elapsed < self.delay:
             return
         self.stream.write(self.render(t, elapsed))
+        self.stream.flush()
+        self.drawn = True
+
+    def close(self) -> None:
+        """End the line if anything was drawn."""
+        if self.drawn:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+class StepProgress:
+    """Progress of a run made of steps of unknown number, as one rewritten line.
+
+    Call it with each step's message: on a terminal (or ``force``), once the run
+    has taken ``delay`` seconds, it draws ``label: step k: message, 12.3 s elapsed``
+    over the previous line; elsewhere it stays silent.
+
+    Parameters
+    ----------
+    label : str
+        The run's name (``"validate"``).
+    stream : file, optional
+        Where to draw; default ``sys.stderr``.
+    delay : float
+        Wall time [s] before the line first appears.
+    force : bool
+        Draw even if ``stream`` is not a terminal (tests).
+    """
+
+    def __init__(
+        self,
+        label: str,
+        *,
+        stream: TextIO | None = None,
+        delay: float = 1.0,
+        force: bool = False,
+    ) -> None:
+        self.label = label
+        self.stream = sys.stderr if stream is None else stream
+        self.delay = float(delay)
+        isatty = getattr(self.stream, "isatty", None)
+        self.enabled = force or bool(isatty is not None and isatty())
+        self._t0 = time.perf_counter()
+        self.steps = 0
+        self.drawn = False
+        self._width = 0
+
+    def __call__(self, message: str) -> None:
+        """Report that the step ``message`` begins."""
+        self.steps += 1
+        if not self.enabled:
+            return
+        elapsed = time.perf_counter() - self._t0
+        if elapsed < self.delay:
+            return
+        text = f"{self.label}: step {self.steps}: {message}, {elapsed:.1f} s elapsed"
+        self.stream.write("\r" + text.ljust(self._width))
+        self._width = max(self._width, len(text))
         self.stream.flush()
         self.drawn = True
 

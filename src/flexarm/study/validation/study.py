@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -290,6 +290,7 @@ def validation_study(
     duration: float = 5.0,
     small_amplitude: float | None = 1e-4,
     kinematics: Sequence[str] = ("small-slope", "consistent"),
+    progress: Callable[[str], None] | None = None,
 ) -> ValidationStudy:
     """Frequency convergence and release responses of ``arm`` for each shaft case.
 
@@ -318,6 +319,9 @@ def validation_study(
         Kinematics of the simulated models at the paper's 0.01 m (each mode count);
         by default MODEL.md's small-slope kinematics and the consistent option
         side by side (the small-amplitude run uses the first).
+    progress : callable, optional
+        ``progress(message)``, called before each step (a convergence study, an FE
+        reference, a simulated comparison).
 
     Returns
     -------
@@ -329,12 +333,17 @@ def validation_study(
     kinds = [check_kinematics(k) for k in kinematics]
     if not kinds:
         raise ParameterError("`kinematics` must name at least one kinematics")
-    freqs = {
-        c: frequency_convergence(
+
+    def step(message: str) -> None:
+        if progress is not None:
+            progress(message)
+
+    freqs = {}
+    for c in cases:
+        step(f"frequencies, shafts {c}, 1..{m_max} modes per link")
+        freqs[c] = frequency_convergence(
             arm, shafts=c, modes_max=m_max, n_frequencies=n_frequencies
         )
-        for c in cases
-    }
     runs: list[ResponseComparison] = []
     if responses and arm.joints[0].stiffness > 0.0:
         for c in cases:
@@ -344,11 +353,14 @@ def validation_study(
                 else [check_modes("response_modes", m) for m in response_modes]
             )
             # one FE response and fit per amplitude, for every count and kinematics
+            step(f"FE release, shafts {c}")
             ref = fe_reference(arm, shafts=c, duration=duration)
             for kin in kinds:
                 for m in counts:
+                    step(f"release, shafts {c}, {m} modes, {kin}")
                     runs.append(compare_with_reference(ref, arm, m, kinematics=kin))
             if small_amplitude is not None:
+                step(f"release from {small_amplitude:g} m, shafts {c}")
                 small = fe_reference(
                     arm, shafts=c, duration=duration, tip_deflection=small_amplitude
                 )
