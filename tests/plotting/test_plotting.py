@@ -18,6 +18,7 @@ def test_plotting_imports_no_stage():
     code = """
 import sys
 import flexarm.plotting.dimensionless, flexarm.plotting.modes, flexarm.plotting.timeplot
+import flexarm.plotting.animation
 stages = ("modal", "dynamics", "analysis", "simulation", "study", "fe", "cli")
 print([s for s in stages if f"flexarm.{s}" in sys.modules])
 """
