@@ -418,4 +418,6 @@ def animate_arm(
         cache_frame_data=False,
     )
     draw(0)
+    # frame 0 is drawn: no "deleted without rendering" warning for a still or a pixel
+    anim._draw_was_started = True  # type: ignore[attr-defined]
     return ArmAnimation(fig, ax, anim, t, fps, dpi, draw)
