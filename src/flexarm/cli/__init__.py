@@ -43,6 +43,7 @@ SUBCOMMANDS = (
     "linearize",
     "move",
     "maps",
+    "animate",
 )
 
 
