@@ -1,4 +1,4 @@
-"""Identification: coupling stiffness and damping from measured frequencies or responses.
+"""Identification: coupling stiffness and damping from measured frequencies, responses.
 
 The stage beside control and sweep (above simulation and analysis). :func:`identify`
 fits arm-file key paths (``joints.*.stiffness``, ``joints.2.stiffness``, ...) and the

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
+from scipy.stats import chi2
 
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm.analysis.linearization import SHAFT_DRIVES
@@ -172,12 +173,15 @@ def identify(
         raise ParameterError("give `scenario` or `initial`, not both")
     if scenario is not None and scenario != "paper":
         raise ParameterError(f"`scenario` must be 'paper'; got {scenario!r}")
-    meas = _measurement(frequencies if kind == "frequencies" else response, kind, signal)
+    meas = _measurement(
+        frequencies if kind == "frequencies" else response, kind, signal
+    )
     params = parse_fit(fit, arm, damping)
     m, p = len(meas), len(params)
     if p > m:
         raise ParameterError(
-            f"more parameters than data: {p} parameters ({', '.join(x.name for x in params)}) "
+            f"more parameters than data: {p} parameters "
+            f"({', '.join(x.name for x in params)}) "
             f"from {m} measured value{'s' if m != 1 else ''}"
         )
     if kind == "frequencies" and any(x.kind == "damping" for x in params):
@@ -201,9 +205,15 @@ def identify(
     forward: Any
     if kind == "frequencies":
         forward = FrequencyModel(
-            arm, params, meas, shafts=shafts, kp=kp, kd=kd, damping=damping,
+            arm,
+            params,
+            meas,
+            shafts=shafts,
+            kp=kp,
+            kd=kd,
+            damping=damping,
             reference=reference,
-        )  # fmt: skip
+        )
         y = meas.frequency_hz
         w = meas.std_hz
         unit = "Hz"
@@ -215,10 +225,17 @@ def identify(
             q0, qd0 = initial
             init = initial_state(assemble_model(arm, damping="none"), q0, qd0)
         forward = ResponseModel(
-            arm, params, meas, shafts=shafts, kp=kp, kd=kd, damping=damping,
-            scenario=None if init is not None else "paper", initial=init,
+            arm,
+            params,
+            meas,
+            shafts=shafts,
+            kp=kp,
+            kd=kd,
+            damping=damping,
+            scenario=None if init is not None else "paper",
+            initial=init,
             method=method,
-        )  # fmt: skip
+        )
         y = meas.values
         w = None
         unit = _signal_unit(forward, start, meas.signal)
@@ -245,10 +262,18 @@ def identify(
         x0 = _starting_point(params, free, x0, cost)
         step = 1e-5 if kind == "frequencies" else 1e-4
         sol = least_squares(
-            residuals, x0, bounds=(lo, hi), method="trf", jac="3-point",
-            diff_step=step, x_scale=1.0, xtol=1e-12, ftol=1e-14, gtol=1e-12,
+            residuals,
+            x0,
+            bounds=(lo, hi),
+            method="trf",
+            jac="3-point",
+            diff_step=step,
+            x_scale=1.0,
+            xtol=1e-12,
+            ftol=1e-14,
+            gtol=1e-12,
             max_nfev=200,
-        )  # fmt: skip
+        )
         x_hat, success, message = sol.x, bool(sol.success), str(sol.message)
     r_hat = residuals(x_hat)
     cost_hat = float(r_hat @ r_hat)
@@ -268,19 +293,43 @@ def identify(
             cov[np.ix_(keep, keep)] = np.linalg.pinv(A) * noise.variance
         for j, i in enumerate(free):
             estimates[params[i].name] = _estimate(
-                params[i], j, x_hat, cov, bool(null[j]), noise, cost, residuals,
-                (lo, hi), cost_hat,
-            )  # fmt: skip
+                params[i],
+                j,
+                x_hat,
+                cov,
+                bool(null[j]),
+                noise,
+                cost,
+                residuals,
+                (lo, hi),
+                cost_hat,
+            )
     out: dict[str, ParameterEstimate] = {}
     for x in params:
         if physics[x.name] is not None:
             out[x.name] = ParameterEstimate(
-                name=x.name, unit=x.unit, estimate=None, std=None,
-                ci95=x.value_bounds, identifiable=False, method="physics",
+                name=x.name,
+                unit=x.unit,
+                estimate=None,
+                std=None,
+                ci95=x.value_bounds,
+                identifiable=False,
+                method="physics",
                 note=physics[x.name],
-            )  # fmt: skip
+            )
         else:
             out[x.name] = estimates[x.name]
+    p_value, fit_note = None, None
+    if w is not None and m - n_fit > 0:
+        p_value = float(chi2.sf(cost_hat, m - n_fit))
+        if p_value < 1e-3:
+            fit_note = (
+                f"the residual is far larger than the stated std (chi-square "
+                f"{cost_hat:.4g} on {m - n_fit} degrees of freedom, "
+                f"p = {p_value:.2g}): "
+                "the std or the model (modes, drive) does not explain the data, and "
+                "the intervals, not rescaled by the residual, are too narrow"
+            )
     return IdentificationResult(
         parameters=out,
         kind=kind,
@@ -302,6 +351,8 @@ def identify(
         success=success,
         message=message,
         arm_name=arm.name,
+        p_value=p_value,
+        fit_note=fit_note,
         settings={
             "fit": [x.name for x in params],
             "damping": damping if isinstance(damping, str) else list(damping),
@@ -364,28 +415,39 @@ def _estimate(
     base: dict[str, Any] = {"name": param.name, "unit": param.unit}
     if null:
         return ParameterEstimate(
-            **base, estimate=None, std=None, ci95=param.value_bounds,
-            identifiable=False, method="no-effect",
+            **base,
+            estimate=None,
+            std=None,
+            ci95=param.value_bounds,
+            identifiable=False,
+            method="no-effect",
             note="not identifiable: the data do not depend on this parameter "
             "(its Jacobian column is zero)",
-        )  # fmt: skip
+        )
     sd = math.sqrt(cov[j, j]) if math.isfinite(cov[j, j]) and cov[j, j] >= 0 else None
     if sd is None:
         return ParameterEstimate(
-            **base, estimate=value, std=None, ci95=None, identifiable=True,
+            **base,
+            estimate=value,
+            std=None,
+            ci95=None,
+            identifiable=True,
             method="none",
             note="no interval: as many parameters as data and no std given, so no "
             "residual is left to estimate the noise (give std_hz or more data)",
-        )  # fmt: skip
+        )
     lo_b, hi_b = float(bounds[0][j]), float(bounds[1][j])
     q = noise.quantile
     w_lo, w_hi = x - q * sd, x + q * sd
     if w_lo > lo_b and w_hi < hi_b:  # the Jacobian's interval, inside the bounds
         return ParameterEstimate(
-            **base, estimate=value, std=sd * param.derivative(x),
-            ci95=(param.to_value(w_lo), param.to_value(w_hi)), identifiable=True,
+            **base,
+            estimate=value,
+            std=sd * param.derivative(x),
+            ci95=(param.to_value(w_lo), param.to_value(w_hi)),
+            identifiable=True,
             method="jacobian",
-        )  # fmt: skip
+        )
     iv: Interval = profile_interval(
         cost, x_hat, j, bounds, noise.threshold, cost_hat, residuals
     )
@@ -394,23 +456,33 @@ def _estimate(
     stiff = param.kind == "stiffness"
     if iv.hi_open and iv.lo_open:
         return ParameterEstimate(
-            **base, estimate=None, std=None, ci95=(lo_v, hi_v), identifiable=False,
+            **base,
+            estimate=None,
+            std=None,
+            ci95=(lo_v, hi_v),
+            identifiable=False,
             method="profile",
             note="not identifiable: every value from 0 to inf fits the data within "
             "the 95 % threshold of the cost",
-        )  # fmt: skip
+        )
     if iv.hi_open:
         what = (
             f"a lower bound, not a number: the coupling is stiff (above "
-            f"{lo_v:.4g} N m/rad at 95 %, the link's EI/l is {param.scale:.4g} N m/rad) "
+            f"{lo_v:.4g} N m/rad at 95 %, the link's EI/l is "
+            f"{param.scale:.4g} N m/rad) "
             "and the data cannot tell it from a clamp (sigma = inf)"
             if stiff
             else f"a lower bound only: the data do not exclude {param.name} = inf"
         )
         return ParameterEstimate(
-            **base, estimate=lo_v, std=None, ci95=(lo_v, hi_v), identifiable=False,
-            method="profile", note=f"not identifiable: {what}",
-        )  # fmt: skip
+            **base,
+            estimate=lo_v,
+            std=None,
+            ci95=(lo_v, hi_v),
+            identifiable=False,
+            method="profile",
+            note=f"not identifiable: {what}",
+        )
     interior = lo_b < x < hi_b
     note = (
         f"one-sided at 0: the data do not exclude {param.name} = 0"
@@ -420,7 +492,11 @@ def _estimate(
         else None
     )
     return ParameterEstimate(
-        **base, estimate=value,
+        **base,
+        estimate=value,
         std=sd * param.derivative(x) if interior else None,
-        ci95=(lo_v, hi_v), identifiable=True, method="profile", note=note,
-    )  # fmt: skip
+        ci95=(lo_v, hi_v),
+        identifiable=True,
+        method="profile",
+        note=note,
+    )

@@ -18,7 +18,6 @@ fit (finite differences, profiles) builds each point once.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -78,7 +77,9 @@ class _Cache:
         self._models: dict[tuple[float, ...], ArmModel] = {}
         self.evaluations = 0
 
-    def model(self, values: Sequence[float], damping: DampingSpec | None = None) -> ArmModel:
+    def model(
+        self, values: Sequence[float], damping: DampingSpec | None = None
+    ) -> ArmModel:
         """The assembled model at ``values`` (the damping: the fitted or the given)."""
         key = tuple(float(v) for v in values)
         if key in self._models:
@@ -272,12 +273,14 @@ class ResponseModel:
         return y
 
 
-def initial_state(model: ArmModel, q0: ArrayLike, qd0: ArrayLike | None) -> tuple[
-    FloatArray, FloatArray
-]:
+def initial_state(
+    model: ArmModel, q0: ArrayLike, qd0: ArrayLike | None
+) -> tuple[FloatArray, FloatArray]:
     """``(q0, qd0)`` checked against the model's coordinates (n_q each)."""
     q = np.asarray(q0, dtype=float).reshape(-1)
-    qd = np.zeros(model.n_q) if qd0 is None else np.asarray(qd0, dtype=float).reshape(-1)
+    qd = (
+        np.zeros(model.n_q) if qd0 is None else np.asarray(qd0, dtype=float).reshape(-1)
+    )
     if q.shape != (model.n_q,) or qd.shape != (model.n_q,):
         raise ParameterError(
             f"the initial state must give `q0` (and `qd0`) with {model.n_q} entries, "

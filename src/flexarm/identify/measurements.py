@@ -108,16 +108,18 @@ def _read_table(
         reader = csv.reader(fh)
         rows = [r for r in reader if any(c.strip() for c in r)]
     if not rows:
-        raise ParameterError(f"{p}: empty file; expected a header row with columns "
-                             f"{', '.join(required + optional)}")
+        raise ParameterError(
+            f"{p}: empty file; expected a header row with columns "
+            f"{', '.join(required + optional)}"
+        )
     header = [h.strip() for h in rows[0]]
     missing = [c for c in required if c not in header]
     if missing:
         raise ParameterError(
             f"{p}: missing column(s) {', '.join(missing)}; the file has "
             f"{', '.join(header) or 'no columns'}, expected "
-            f"{', '.join(required)}" + (f" (optional: {', '.join(optional)})"
-                                         if optional else "")
+            f"{', '.join(required)}"
+            + (f" (optional: {', '.join(optional)})" if optional else "")
         )
     if len(set(header)) != len(header):
         raise ParameterError(f"{p}: repeated column names in {header}")
@@ -162,7 +164,9 @@ def frequency_measurement(
         f = np.asarray(frequency_hz, dtype=float).reshape(-1)
         s = None if std_hz is None else np.asarray(std_hz, dtype=float).reshape(-1)
     except (TypeError, ValueError) as err:
-        raise ParameterError(f"{source}: modes and frequencies must be numbers") from err
+        raise ParameterError(
+            f"{source}: modes and frequencies must be numbers"
+        ) from err
     if k.size == 0 or f.shape != k.shape or (s is not None and s.shape != k.shape):
         raise ParameterError(
             f"{source}: `modes`, `frequency_hz` (and `std_hz`) must be non-empty "

@@ -106,9 +106,7 @@ class FitParameter:
 
 def _stiffness_scale(arm: ArmDescription, key: KeyPath) -> tuple[float, float]:
     """``EI / l`` of the first driven link and the smallest non-zero sigma allowed."""
-    ratios = [
-        arm.links[i].flexural_rigidity / arm.links[i].length for i in key.indices
-    ]
+    ratios = [arm.links[i].flexural_rigidity / arm.links[i].length for i in key.indices]
     return ratios[0], STIFFNESS_RATIO_MIN * max(ratios)
 
 
@@ -160,9 +158,13 @@ def parse_fit(
             start = zeta if kind == "modal" and zeta > 0.0 else _ZETA_START
             out.append(
                 FitParameter(
-                    name=name, kind="damping", key=None, unit="1",
-                    scale=_ZETA_START, initial=start,
-                )  # fmt: skip
+                    name=name,
+                    kind="damping",
+                    key=None,
+                    unit="1",
+                    scale=_ZETA_START,
+                    initial=start,
+                )
             )
             continue
         key = parse_key_path(name, arm)  # an unknown key path: ParameterError
@@ -190,16 +192,25 @@ def parse_fit(
             scale, zero_below = _stiffness_scale(arm, key)
             out.append(
                 FitParameter(
-                    name=name, kind="stiffness", key=key, unit=key.unit,
-                    scale=scale, initial=start, zero_below=zero_below,
-                )  # fmt: skip
+                    name=name,
+                    kind="stiffness",
+                    key=key,
+                    unit=key.unit,
+                    scale=scale,
+                    initial=start,
+                    zero_below=zero_below,
+                )
             )
         else:
             out.append(
                 FitParameter(
-                    name=name, kind="key", key=key, unit=key.unit,
-                    scale=abs(start) if start > 0.0 else 1.0, initial=start,
-                )  # fmt: skip
+                    name=name,
+                    kind="key",
+                    key=key,
+                    unit=key.unit,
+                    scale=abs(start) if start > 0.0 else 1.0,
+                    initial=start,
+                )
             )
     return tuple(out)
 

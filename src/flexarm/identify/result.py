@@ -64,7 +64,7 @@ class ParameterEstimate:
     note: str | None = None
 
     def to_json(self) -> dict[str, Any]:
-        """``{"estimate", "std", "ci95", "identifiable", "unit", "method"[, "note"]}``."""
+        """The JSON object of this estimate (estimate, std, ci95, identifiable...)."""
         out: dict[str, Any] = {
             "estimate": _json_number(self.estimate),
             "std": _json_number(self.std),
@@ -123,6 +123,13 @@ class IdentificationResult:
         The optimiser's message.
     arm_name : str
         The arm's name.
+    p_value : float or None
+        With ``std``: the chi-square probability of a cost this large or larger
+        (``dof`` degrees of freedom) if the model were right and the std true.
+    fit_note : str or None
+        A warning when that probability is below 0.001: the stated std, or the
+        model (too few modes, a wrong drive), does not explain the data, and the
+        interval (not rescaled) is then too narrow.
     """
 
     parameters: dict[str, ParameterEstimate]
@@ -143,6 +150,8 @@ class IdentificationResult:
     success: bool
     message: str
     arm_name: str = ""
+    p_value: float | None = None
+    fit_note: str | None = None
     settings: dict[str, Any] = field(default_factory=dict)
 
     def __getitem__(self, name: str) -> ParameterEstimate:
@@ -171,7 +180,10 @@ class IdentificationResult:
             "measured": [float(v) for v in self.measured],
             "fitted": [float(v) for v in self.fitted],
             "success": bool(self.success),
+            "p_value": _json_number(self.p_value),
         }
+        if self.fit_note:
+            out["fit_note"] = self.fit_note
         if self.kind == "frequencies":
             out["mode"] = [int(k) for k in self.x]
         else:
@@ -208,6 +220,8 @@ class IdentificationResult:
             f"cost {self.cost:.6g} on {self.residuals.size} data, {self.dof} degrees "
             f"of freedom; {noise}"
         )
+        if self.fit_note:
+            lines.append(f"warning: {self.fit_note}")
         if self.kind == "frequencies":
             lines.append("mode  measured [Hz]  fitted [Hz]  residual [Hz]")
             for k, y, f, r in zip(
