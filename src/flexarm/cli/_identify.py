@@ -99,7 +99,7 @@ def _initial(path: str) -> tuple[Any, Any]:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``flexarm identify``; return the exit status (0 = success)."""
-    from flexarm.identify import identify
+    from flexarm.identify import identify, write_report
 
     if args.frequencies is not None and (
         args.scenario is not None or args.initial is not None or args.signal is not None
@@ -128,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
         signal=args.signal,
         damping=args.damping,
     )
-    written = result.write_report(args.out) if args.out is not None else None
+    written = write_report(result, args.out) if args.out is not None else None
     if args.json:
         sys.stdout.write(result.to_json_text() + "\n")
     else:

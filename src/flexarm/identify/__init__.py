@@ -21,6 +21,7 @@ from flexarm.identify.measurements import (
     response_measurement,
 )
 from flexarm.identify.parameters import DAMPING_MODAL, FitParameter, parse_fit
+from flexarm.identify.report import write_report
 from flexarm.identify.result import IdentificationResult, ParameterEstimate
 
 __all__ = [
@@ -36,4 +37,5 @@ __all__ = [
     "read_frequencies",
     "read_response",
     "response_measurement",
+    "write_report",
 ]

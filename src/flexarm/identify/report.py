@@ -6,7 +6,8 @@ import math
 from pathlib import Path
 
 from flexarm.exceptions import ParameterError
-from flexarm.identify.result import IdentificationResult, _fmt
+from flexarm.identify.result import IdentificationResult
+from flexarm.identify.result import format_value as _fmt
 from flexarm.plotting.identification import plot_fit
 
 __all__ = ["write_report"]

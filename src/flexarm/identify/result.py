@@ -5,14 +5,13 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from flexarm._typing import FloatArray
 
-__all__ = ["IdentificationResult", "ParameterEstimate"]
+__all__ = ["IdentificationResult", "ParameterEstimate", "format_value"]
 
 
 def _json_number(x: float | None) -> float | str | None:
@@ -203,18 +202,23 @@ class IdentificationResult:
             f"{'parameter':<22} {'estimate':>12} {'std':>11} {'95 % interval':>27}",
         ]
         for p in self.parameters.values():
-            est = "-" if p.estimate is None else _fmt(p.estimate)
+            est = "-" if p.estimate is None else format_value(p.estimate)
             if not p.identifiable and p.estimate is not None:
                 est = ">= " + est
-            std = "-" if p.std is None else _fmt(p.std)
-            ci = "-" if p.ci95 is None else f"[{_fmt(p.ci95[0])}, {_fmt(p.ci95[1])}]"
+            std = "-" if p.std is None else format_value(p.std)
+            ci = (
+                "-"
+                if p.ci95 is None
+                else f"[{format_value(p.ci95[0])}, {format_value(p.ci95[1])}]"
+            )
             lines.append(f"{p.name:<22} {est:>12} {std:>11} {ci:>27}  {p.unit}")
             if p.note:
                 lines.append(f"  note: {p.note}")
         noise = (
             "std given (chi-square)"
             if self.std is not None
-            else f"noise estimated from the residual, s = {_fmt(self.noise_std)}"
+            else "noise estimated from the residual, s = "
+            + format_value(self.noise_std)
         )
         lines.append(
             f"cost {self.cost:.6g} on {self.residuals.size} data, {self.dof} degrees "
@@ -233,17 +237,9 @@ class IdentificationResult:
             lines.append(f"rms residual {rms:.4g} {self.unit}")
         return "\n".join(lines)
 
-    def write_report(self, directory: str | Path) -> dict[str, Path]:
-        """Write the fit report (Markdown, figure, JSON) into ``directory``.
 
-        See :func:`flexarm.identify.report.write_report`.
-        """
-        from flexarm.identify.report import write_report
-
-        return write_report(self, directory)
-
-
-def _fmt(x: float | None) -> str:
+def format_value(x: float | None) -> str:
+    """A value for text: 5 significant digits, ``inf``, ``-`` for None."""
     if x is None:
         return "-"
     if math.isinf(x):
