@@ -114,7 +114,8 @@ def test_response_round_trip_stiffness_and_damping() -> None:
         shafts="held",
     )
     s, z = res[PATH], res["damping:modal"]
-    assert s.identifiable and z.identifiable
+    assert s.identifiable
+    assert z.identifiable
     assert s.ci95[0] < sigma < s.ci95[1]
     assert z.ci95[0] < zeta < z.ci95[1]
     # without std the noise is estimated from the residual: near the 2e-4 m drawn
@@ -131,8 +132,9 @@ def test_fe_frequencies_as_measurement() -> None:
     )
     f_fe = np.asarray(conv.extrapolated) / (2 * math.pi)
     arm = tekweme_two_link()
-    no_std = identify(arm, PATH, frequencies=frequency_measurement([1, 2, 3, 4], f_fe),
-                      modes=6)  # fmt: skip
+    no_std = identify(
+        arm, PATH, frequencies=frequency_measurement([1, 2, 3, 4], f_fe), modes=6
+    )
     est = no_std[PATH]
     # model error (the assumed modes' truncation) shows in the residual ...
     assert no_std.noise_std > 1e-3  # Hz, the FE data carry no noise
@@ -141,12 +143,15 @@ def test_fe_frequencies_as_measurement() -> None:
     assert est.ci95[0] < truth < est.ci95[1]
     # claiming a tiny std instead gives a falsely narrow interval, and says so
     tiny = identify(
-        arm, PATH, frequencies=frequency_measurement([1, 2, 3, 4], f_fe, [1e-4] * 4),
+        arm,
+        PATH,
+        frequencies=frequency_measurement([1, 2, 3, 4], f_fe, [1e-4] * 4),
         modes=6,
-    )  # fmt: skip
+    )
     lo, hi = tiny[PATH].ci95
     assert not lo < truth < hi
-    assert tiny.p_value < 1e-6 and tiny.fit_note
+    assert tiny.p_value < 1e-6
+    assert tiny.fit_note
     np.testing.assert_allclose(tiny[PATH].estimate, est.estimate, rtol=1e-6)
     # two modes per link cannot represent mode 4: a residual of the order of Hz
     coarse = identify(arm, PATH, frequencies=frequency_measurement([1, 2, 3, 4], f_fe))
@@ -163,8 +168,10 @@ def test_stiff_coupling_is_a_lower_bound() -> None:
     )
     est = res[PATH]
     assert not est.identifiable
-    assert est.ci95[1] == math.inf and est.estimate == est.ci95[0]
-    assert est.estimate < 1e6 and "lower bound" in est.note
+    assert est.ci95[1] == math.inf
+    assert est.estimate == est.ci95[0]
+    assert est.estimate < 1e6
+    assert "lower bound" in est.note
     assert res.to_json()["parameters"][PATH]["ci95"][1] == "inf"
 
     # independently: the chi-square at the bound exceeds the one at the clamp
@@ -189,19 +196,27 @@ def test_free_massless_shafts_not_identifiable() -> None:
     ]
     np.testing.assert_allclose(fe[0], fe[1], rtol=1e-9)
     res = identify(
-        tekweme_two_link(), PATH,
-        frequencies=frequency_measurement([1, 2, 3, 4], fe[0]), shafts="free",
+        tekweme_two_link(),
+        PATH,
+        frequencies=frequency_measurement([1, 2, 3, 4], fe[0]),
+        shafts="free",
         modes=6,
-    )  # fmt: skip
+    )
     est = res[PATH]
-    assert not est.identifiable and est.estimate is None and est.method == "physics"
+    assert not est.identifiable
+    assert est.estimate is None
+    assert est.method == "physics"
     assert "MODEL.md §5" in est.note
     # with rotor inertia the spring carries torque again: sigma is fitted
     arm = set_values(tekweme_two_link(), {"joints.*.rotor_inertia": 1e-3})
     model = assemble_model(set_values(arm, {PATH: 300.0}), damping="none")
     f = whole_arm_modes(model, shafts="free").elastic_frequencies_hz[:4]
-    fitted = identify(arm, PATH, frequencies=frequency_measurement([1, 2, 3, 4], f,
-                      1e-3 * f), shafts="free")  # fmt: skip
+    fitted = identify(
+        arm,
+        PATH,
+        frequencies=frequency_measurement([1, 2, 3, 4], f, 1e-3 * f),
+        shafts="free",
+    )
     assert fitted[PATH].identifiable
     np.testing.assert_allclose(fitted[PATH].estimate, 300.0, rtol=1e-4)
 
@@ -213,15 +228,19 @@ def test_bad_input(tmp_path) -> None:
     with pytest.raises(ParameterError, match="unknown key path"):
         identify(arm, "joints.3.stiffness", frequencies=meas)
     with pytest.raises(ParameterError, match="more parameters than data"):
-        identify(arm, "joints.1.stiffness,joints.2.stiffness,payload.mass",
-                 frequencies=meas)  # fmt: skip
+        identify(
+            arm, "joints.1.stiffness,joints.2.stiffness,payload.mass", frequencies=meas
+        )
     with pytest.raises(ParameterError, match="damping"):
         identify(arm, [PATH, "damping:modal"], frequencies=meas)
-    with pytest.raises(ParameterError, match="both set joints.2.stiffness"):
+    with pytest.raises(ParameterError, match=r"both set joints\.2\.stiffness"):
         parse_fit("joints.*.stiffness,joints.2.stiffness", arm)
     with pytest.raises(ParameterError, match="--modes"):
-        identify(arm.with_modes(1), PATH,
-                 frequencies=frequency_measurement([1, 2, 3], [1.0, 5.0, 25.0]))  # fmt: skip
+        identify(
+            arm.with_modes(1),
+            PATH,
+            frequencies=frequency_measurement([1, 2, 3], [1.0, 5.0, 25.0]),
+        )
     for text, match in [
         ("mode,freq\n1,1.0\n", "missing column"),
         ("mode,frequency_hz\n1,-1.0\n", "must be > 0"),
