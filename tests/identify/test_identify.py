@@ -55,15 +55,21 @@ def test_frequency_round_trip_with_noise(sigma: float) -> None:
 
 
 def _coverage(n_seeds: int, weighted: bool) -> float:
-    # a cheap model: one assumed mode per link, the two held frequencies
-    arm = tekweme_two_link().with_modes(1)
+    """Share of seeds whose 95 % interval holds the true sigma = 300 N m/rad.
+
+    Weighted: a cheap model (one assumed mode per link, the two held frequencies)
+    with known, unequal std. Unweighted (noise estimated from the residual, Student
+    t on m - p dof): four frequencies of equal, unknown std (two modes per link).
+    """
+    modes, n, std = (1, 2, np.array([0.01, 0.05])) if weighted else (2, 4, 0.01)
+    arm = tekweme_two_link().with_modes(modes)
     sigma = 300.0
-    true = held_frequencies(arm, sigma, 2)
-    std = np.array([0.01, 0.05])
+    true = held_frequencies(arm, sigma, n)
+    std = np.broadcast_to(std, (n,))
     hits = 0
     for seed in range(n_seeds):
         noisy = true + np.random.default_rng(seed).normal(0.0, std)
-        meas = frequency_measurement([1, 2], noisy, std if weighted else None)
+        meas = frequency_measurement(range(1, n + 1), noisy, std if weighted else None)
         lo, hi = identify(arm, PATH, frequencies=meas)[PATH].ci95
         hits += lo <= sigma <= hi
     return hits / n_seeds
