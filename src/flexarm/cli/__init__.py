@@ -44,6 +44,7 @@ SUBCOMMANDS = (
     "move",
     "maps",
     "animate",
+    "identify",
 )
 
 
