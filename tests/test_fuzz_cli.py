@@ -302,3 +302,54 @@ def test_runaway_simulation_stops_on_the_step_budget(
     start = time.perf_counter()
     check_run(capsys, argv, may_fail=True)
     assert time.perf_counter() - start < 60.0
+
+
+#: A measurement of the preset at sigma = 300, held shafts (the four lowest whole-arm
+#: frequencies of ``flexarm modes --whole-arm --stiffness 300``, rounded), mutated.
+MEASURED = ((1, 1.0325), (2, 5.0970), (3, 25.4122), (4, 56.7352))
+
+
+def mutate_measurement(rng: random.Random) -> str:
+    """A ``mode,frequency_hz[,std_hz]`` CSV with zero to two random mutations."""
+    header = ["mode", "frequency_hz"] + (["std_hz"] if rng.random() < 0.4 else [])
+    rows = [
+        [str(m), str(f)] + (["0.01"] if len(header) == 3 else []) for m, f in MEASURED
+    ]
+    for _ in range(rng.choice((0, 0, 1, 2))):
+        kind = rng.random()
+        if kind < 0.5 and rows:
+            row = rng.choice(rows)
+            row[rng.randrange(len(row))] = rng.choice(FLAG_VALUES)
+        elif kind < 0.7 and rows:
+            del rows[rng.randrange(len(rows))]
+        elif kind < 0.85:
+            header[rng.randrange(len(header))] = rng.choice(("freq", "", "mode"))
+        else:
+            rows.append(list(rng.choice(rows)) if rows else ["1"])
+    return "\n".join(",".join(r) for r in [header, *rows]) + "\n"
+
+
+def identify_argv(rng: random.Random, arm: str) -> list[str]:
+    fit = rng.choice(
+        ("joints.*.stiffness",) * 4
+        + ("joints.2.stiffness", "joints.1.stiffness,joints.2.stiffness",
+           "joints.3.stiffness", "damping:modal", "payload.mass", "links.1.modes", "")
+    )  # fmt: skip
+    meas = Path(arm).with_suffix(".csv")
+    meas.write_text(mutate_measurement(rng), encoding="utf-8")
+    argv = ["identify", arm, "--fit", fit, "--frequencies", str(meas)]
+    argv += _flag(rng, "--modes", 0.15)
+    if rng.random() < 0.3:
+        argv += ["--shafts", rng.choice(("held", "free", "servo", "x"))]
+    if rng.random() < 0.5:
+        argv.append("--json")
+    return argv
+
+
+def test_fuzz_identify(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # a fit computes or refuses: like `modes`, it never ends in exit 1
+    counts = _run_cases(
+        tmp_path, capsys, 20261218, 40, identify_argv, may_fail=False, p_mutate=0.3
+    )
+    assert counts[0] >= 8, counts
+    assert counts[2] >= 8, counts
