@@ -191,9 +191,13 @@ def run(args: argparse.Namespace) -> int:
     theta = _args.theta_ref(args.theta_ref, arm.n_links)
     coupling = not args.no_coupling
 
+    from flexarm._jit import interpreted
     from flexarm.modal.analysis import modal_analysis
 
-    link_modes = modal_analysis(arm, theta_ref=theta, coupling=coupling)
+    # one arm's link modes take milliseconds as Python: no numba start-up for them
+    # (issue 11, instant start); the compiled kernels agree to rounding
+    with interpreted():
+        link_modes = modal_analysis(arm, theta_ref=theta, coupling=coupling)
     report = modes_report(arm, link_modes)
     _args.check_output_dirs(("--plot", args.plot))
     links_plot = args.plot

@@ -5,12 +5,14 @@ from __future__ import annotations
 import argparse
 import math
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from flexarm._validate import MAX_MODES, MIN_MODES
 from flexarm.cli import _args
 from flexarm.exceptions import ParameterError
-from flexarm.simulation.progress import StepProgress
+
+if TYPE_CHECKING:
+    from flexarm.simulation.progress import StepProgress
 
 __all__ = ["add_args", "run"]
 
@@ -97,6 +99,8 @@ def run(args: argparse.Namespace) -> int:
         )
     shafts = ("free", "held") if args.shafts == "both" else (args.shafts,)
     start = time.perf_counter()
+    from flexarm.simulation.progress import StepProgress
+
     bar = StepProgress("validate")  # stderr, a terminal only, after 1 s
     try:
         study = _study(args, arm, shafts, bar)

@@ -26,9 +26,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import numba
 import numpy as np
 
+from flexarm._jit import kernel
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm._validate import positive
 from flexarm.description import ArmDescription, FlexibleLink
@@ -85,7 +85,7 @@ def dimensionless_groups(
     return s, mu, j, c
 
 
-@numba.njit(cache=True)
+@kernel
 def _null_vector(m: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
     """Null vector of a rank-3 4x4: the cofactors of its best-conditioned row triple."""
     best = np.zeros(4)
@@ -114,7 +114,7 @@ def _null_vector(m: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
     return best
 
 
-@numba.njit(cache=True)
+@kernel
 def _basis_gram(omega: float) -> np.ndarray:  # pragma: no cover - compiled
     """``int_0^1 b_i b_k dxi`` of the bounded basis, in closed form, shape (4, 4)."""
     e = math.exp(-omega)
@@ -137,7 +137,7 @@ def _basis_gram(omega: float) -> np.ndarray:  # pragma: no cover - compiled
     return g / omega
 
 
-@numba.njit(cache=True)
+@kernel
 def _normalised(
     roots: np.ndarray, s: float, mu: float, j: float, c: float, out: np.ndarray
 ) -> None:  # pragma: no cover - compiled

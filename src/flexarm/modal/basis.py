@@ -36,9 +36,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from flexarm._jit import kernel
 from flexarm._typing import FloatArray
 from flexarm._validate import as_float, finite, non_negative, rigid_body_moments
 from flexarm.exceptions import ParameterError
@@ -89,7 +89,7 @@ def validate_dimensionless(
 
 
 # ------------------------------------------------------------------------- bases
-@numba.njit(cache=True)
+@kernel
 def _krylov_f(omega: float) -> np.ndarray:  # pragma: no cover - compiled
     """``S(W), T(W)/W, U(W)/W^2, V(W)/W^3`` at ``W = omega`` by their power series."""
     w4 = omega**4
@@ -107,7 +107,7 @@ def _krylov_f(omega: float) -> np.ndarray:  # pragma: no cover - compiled
     return f
 
 
-@numba.njit(cache=True)
+@kernel
 def _bc_rows(
     omega: float,
     s: float,
@@ -247,7 +247,7 @@ def frequency_determinant(
 
 
 # ------------------------------------------------------------ frequency functions
-@numba.njit(cache=True)
+@kernel
 def _trig(omega: float) -> tuple[float, float, float, float]:  # pragma: no cover
     """``cos, sin, tanh, sech`` of ``omega``, the last two from ``exp(-omega)``."""
     e = math.exp(-omega)
@@ -259,7 +259,7 @@ def _trig(omega: float) -> tuple[float, float, float, float]:  # pragma: no cove
     )
 
 
-@numba.njit(cache=True)
+@kernel
 def _weights(
     omega: float, s: float, mu: float, j: float, c: float
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
@@ -271,7 +271,7 @@ def _weights(
     return a, b, scale
 
 
-@numba.njit(cache=True)
+@kernel
 def _fast_function(
     omega: float, s: float, mu: float, j: float, c: float
 ) -> float:  # pragma: no cover - compiled
@@ -308,7 +308,7 @@ def _fast_function(
     return (a * d1 + b * d2) / scale
 
 
-@numba.njit(cache=True)
+@kernel
 def _fast_bound(
     omega: float, s: float, mu: float, j: float, c: float
 ) -> float:  # pragma: no cover - compiled
@@ -342,7 +342,7 @@ def _fast_bound(
     return 8.0 * _EPS * (a * m1 + b * m2) / scale
 
 
-@numba.njit(cache=True)
+@kernel
 def _small_function(
     omega: float, s: float, mu: float, j: float, c: float
 ) -> float:  # pragma: no cover - compiled

@@ -22,9 +22,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from flexarm._jit import kernel
 from flexarm._validate import positive
 from flexarm.exceptions import ModalAnalysisError
 from flexarm.modal.basis import (
@@ -43,7 +43,7 @@ __all__ = ["count_roots_below"]
 _POLE = -1000
 
 
-@numba.njit(cache=True)
+@kernel
 def _negative_pivots(d: np.ndarray, n: int, det_sign: int) -> int:  # pragma: no cover
     """Negative eigenvalues of the symmetric ``d[:n, :n]`` (n <= 3), by LDL^T.
 
@@ -115,7 +115,7 @@ def _negative_pivots(d: np.ndarray, n: int, det_sign: int) -> int:  # pragma: no
     return neg
 
 
-@numba.njit(cache=True)
+@kernel
 def _restrained_count(
     s: float,
     d_tt: float,
@@ -148,7 +148,7 @@ def _restrained_count(
     return n
 
 
-@numba.njit(cache=True)
+@kernel
 def _count_small(
     omega: float, s: float, mu: float, j: float, c: float
 ) -> int:  # pragma: no cover - compiled
@@ -209,7 +209,7 @@ def _count_small(
     return _restrained_count(s, k_tt + s, k_tv, k_tT, k_vv, k_vT, k_TT, det_sign)
 
 
-@numba.njit(cache=True)
+@kernel
 def _count_large(
     omega: float, s: float, mu: float, j: float, c: float
 ) -> int:  # pragma: no cover - compiled
@@ -246,7 +246,7 @@ def _count_large(
     )
 
 
-@numba.njit(cache=True)
+@kernel
 def _count_nb(
     omega: float, s: float, mu: float, j: float, c: float
 ) -> int:  # pragma: no cover - compiled

@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from flexarm._jit import kernel
 from flexarm._typing import FloatArray
 from flexarm.exceptions import ModalAnalysisError
 from flexarm.modal._args import check_n_modes, legacy_order
@@ -35,7 +35,7 @@ from flexarm.modal.count import _count_nb
 __all__ = ["solve_checked", "solve_frequency_equation"]
 
 
-@numba.njit(cache=True)
+@kernel
 def _illinois(
     lo: float,
     hi: float,
@@ -93,7 +93,7 @@ def _illinois(
     return a if abs(fa) < abs(fb) else b
 
 
-@numba.njit(cache=True)
+@kernel
 def _polish(
     lo: float, hi: float, clo: int, s: float, mu: float, j: float, c: float
 ) -> float:  # pragma: no cover - compiled
@@ -132,7 +132,7 @@ def _polish(
     return 0.5 * (lo + hi)
 
 
-@numba.njit(cache=True)
+@kernel
 def _solve(
     n: int, s: float, mu: float, j: float, c: float, out: np.ndarray
 ) -> int:  # pragma: no cover - compiled

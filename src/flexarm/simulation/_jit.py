@@ -16,76 +16,14 @@ named after a hash of the source files it depends on (:func:`jit_cached`,
 
 from __future__ import annotations
 
-import hashlib
-import inspect
-import types
 from collections.abc import Callable, Sequence
-from pathlib import Path
 from typing import Any, Literal
 
 import numba
 
-__all__ = ["clone", "compile_around", "jit_cached"]
+from flexarm._jit import _fingerprint, clone, jit_cached
 
-
-def clone(func: Callable[..., Any], glb: dict[str, Any], suffix: str) -> Any:
-    """A copy of ``func``, named ``<qualname>_<suffix>``, with the globals ``glb``.
-
-    Parameters
-    ----------
-    func : function
-        A plain module-level Python function.
-    glb : dict
-        The globals of the copy (a module namespace; its ``__name__`` becomes the
-        copy's module).
-    suffix : str
-        Appended to the name, so that numba's cache keeps one entry per copy.
-
-    Returns
-    -------
-    function
-    """
-    copy = types.FunctionType(
-        func.__code__, glb, func.__name__, func.__defaults__, func.__closure__
-    )
-    copy.__qualname__ = f"{func.__qualname__}_{suffix}"
-    copy.__module__ = glb["__name__"]
-    return copy
-
-
-def _fingerprint(func: Any, files: Sequence[str]) -> str:
-    """A short hash of ``func``'s source and of the source ``files``."""
-    h = hashlib.sha256()
-    for path in dict.fromkeys((__file__, *files)):
-        h.update(Path(path).read_bytes())
-    py = getattr(func, "py_func", func)
-    try:
-        h.update(inspect.getsource(py).encode())
-    except (OSError, TypeError):
-        h.update(py.__code__.co_code)
-    return h.hexdigest()[:10]
-
-
-def jit_cached(func: Callable[..., Any], *, depends: Sequence[str] = ()) -> Any:
-    """``numba.njit(cache=True)`` that never reuses stale machine code.
-
-    The cache entry is named after a hash of ``func``'s source and of the files in
-    ``depends``; an edit of any of them gives a new entry.
-
-    Parameters
-    ----------
-    func : function
-        A plain module-level Python function (numba-compatible).
-    depends : sequence of str
-        Source files of the jitted functions it calls.
-
-    Returns
-    -------
-    numba dispatcher
-    """
-    return numba.njit(cache=True)(
-        clone(func, func.__globals__, _fingerprint(func, depends))
-    )
+__all__ = ["clone", "compile_around", "jit_cached"]  # clone, jit_cached: flexarm._jit
 
 
 def compile_around(
@@ -139,6 +77,7 @@ def compile_around(
     sources = {name: namespace[name] for name in names}
     if cache:
         files = (
+            __file__,
             namespace["__file__"],
             *(f.__code__.co_filename for f in sources.values()),
             *depends,

@@ -1,0 +1,169 @@
+"""numba at arm's length: cloned, cached compilation and kernels that start interpreted.
+
+Two tools every stage with compiled code uses:
+
+* :func:`clone` and :func:`jit_cached` — numba's disk cache (``cache=True``) checks
+  only the source file of the cached function itself, so a cached function that
+  calls a jitted function of another module would keep the old callee after that
+  module is edited. A cached clone is named after a hash of the source files it
+  depends on, so an edit anywhere gives a new cache entry.
+* :class:`kernel` — a numba kernel that is plain Python until it is first called
+  compiled. numba itself is imported only then (importing numba and loading its
+  cached machine code costs about a second; a small modal problem runs in
+  milliseconds as Python). Inside :func:`interpreted` (``flexarm modes`` uses it),
+  or with the environment variable ``FLEXARM_JIT=0``, kernels run as the same Python
+  code; their results agree with the compiled ones to rounding (a few 1e-16).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import contextvars
+import functools
+import hashlib
+import inspect
+import os
+import types
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+__all__ = ["clone", "interpreted", "jit_cached", "kernel"]
+
+
+def clone(func: Callable[..., Any], glb: dict[str, Any], suffix: str) -> Any:
+    """A copy of ``func``, named ``<qualname>_<suffix>``, with the globals ``glb``.
+
+    Parameters
+    ----------
+    func : function
+        A plain module-level Python function.
+    glb : dict
+        The globals of the copy (a module namespace; its ``__name__`` becomes the
+        copy's module).
+    suffix : str
+        Appended to the name, so that numba's cache keeps one entry per copy.
+
+    Returns
+    -------
+    function
+    """
+    copy = types.FunctionType(
+        func.__code__, glb, func.__name__, func.__defaults__, func.__closure__
+    )
+    copy.__qualname__ = f"{func.__qualname__}_{suffix}"
+    copy.__module__ = glb["__name__"]
+    return copy
+
+
+def _fingerprint(func: Any, files: Sequence[str]) -> str:
+    """A short hash of ``func``'s source and of the source ``files``."""
+    h = hashlib.sha256()
+    for path in dict.fromkeys((__file__, *files)):
+        h.update(Path(path).read_bytes())
+    py = getattr(func, "py_func", func)
+    try:
+        h.update(inspect.getsource(py).encode())
+    except (OSError, TypeError):
+        h.update(py.__code__.co_code)
+    return h.hexdigest()[:10]
+
+
+def jit_cached(func: Callable[..., Any], *, depends: Sequence[str] = ()) -> Any:
+    """``numba.njit(cache=True)`` that never reuses stale machine code.
+
+    The cache entry is named after a hash of ``func``'s source and of the files in
+    ``depends``; an edit of any of them gives a new entry.
+
+    Parameters
+    ----------
+    func : function
+        A plain module-level Python function (numba-compatible).
+    depends : sequence of str
+        Source files of the jitted functions it calls.
+
+    Returns
+    -------
+    numba dispatcher
+    """
+    import numba
+
+    return numba.njit(cache=True)(
+        clone(func, func.__globals__, _fingerprint(func, depends))
+    )
+
+
+_INTERPRETED: contextvars.ContextVar[bool] = contextvars.ContextVar(
+    "flexarm_interpreted", default=os.environ.get("FLEXARM_JIT", "1") == "0"
+)
+
+
+@contextlib.contextmanager
+def interpreted() -> Iterator[None]:
+    """Run every :class:`kernel` called inside as plain Python (no numba import)."""
+    token = _INTERPRETED.set(True)
+    try:
+        yield
+    finally:
+        _INTERPRETED.reset(token)
+
+
+class kernel:
+    """``numba.njit(cache=True)``, compiled on first compiled use (module docstring).
+
+    The decorated function is written for numba (plain scalars and arrays) and may
+    call other kernels by their global names. Compiled, it is a clone whose globals
+    name the compiled callees, cached on disk under a hash of its own source and of
+    every kernel it reaches (:func:`jit_cached`); interpreted, it is the function
+    itself, calling the callees' Python code.
+
+    Attributes
+    ----------
+    py_func : function
+        The Python function.
+    """
+
+    def __init__(self, func: Callable[..., Any]) -> None:
+        self.py_func = func
+        self._compiled: Any = None
+        functools.update_wrapper(self, func)
+
+    def __call__(self, *args: Any) -> Any:
+        if _INTERPRETED.get():
+            return self.py_func(*args)
+        return (self._compiled or self.compiled)(*args)
+
+    def _callees(self) -> dict[str, kernel]:
+        names = self.py_func.__code__.co_names
+        glb = self.py_func.__globals__
+        return {n: glb[n] for n in names if isinstance(glb.get(n), kernel)}
+
+    def _files(self, seen: set[int] | None = None) -> list[str]:
+        """Source files of this kernel and of every kernel it reaches."""
+        seen = set() if seen is None else seen
+        if id(self) in seen:
+            return []
+        seen.add(id(self))
+        files = [self.py_func.__code__.co_filename]
+        for callee in self._callees().values():
+            files += callee._files(seen)
+        return files
+
+    @property
+    def compiled(self) -> Any:
+        """The numba dispatcher (built, and loaded from or written to the cache,
+        once)."""
+        if self._compiled is None:
+            import numba
+
+            glb = dict(self.py_func.__globals__)
+            for name, callee in self._callees().items():
+                glb[name] = callee if callee is self else callee.compiled
+            suffix = _fingerprint(self.py_func, sorted(set(self._files())))
+            dispatcher = numba.njit(cache=True)(clone(self.py_func, glb, suffix))
+            glb[self.py_func.__name__] = dispatcher  # recursion, if any
+            self._compiled = dispatcher
+        return self._compiled
+
+    def __repr__(self) -> str:
+        return f"<flexarm kernel {self.py_func.__module__}.{self.py_func.__qualname__}>"
