@@ -13,7 +13,7 @@ the same objects.
 
 from __future__ import annotations
 
-import itertools
+import math
 from collections.abc import Iterable, Mapping
 
 from flexarm._validate import mode_count
@@ -33,7 +33,21 @@ from flexarm.io.key_paths import (
 from flexarm.modal.analysis import modal_analysis
 from flexarm.modal.shapes import LinkModes
 
-__all__ = ["KEY_PATHS", "Sweep", "stiffness_sweep"]
+__all__ = ["KEY_PATHS", "Sweep", "grid_index", "stiffness_sweep"]
+
+
+def grid_index(shape: tuple[int, ...], index: int) -> tuple[int, ...]:
+    """The per-axis indices of point ``index`` of a product grid of ``shape``, the
+    last axis fastest (C order); no grid is built.
+
+    >>> grid_index((3, 4), 5)
+    (1, 1)
+    """
+    out = []
+    for n in reversed(shape):
+        index, k = divmod(index, n)
+        out.append(k)
+    return tuple(reversed(out))
 
 
 class Sweep:
@@ -63,7 +77,7 @@ class Sweep:
     [300.0, 150.0]
     """
 
-    __slots__ = ("_arms", "_axes", "_base", "_derived", "_models", "_modes", "_points")
+    __slots__ = ("_arms", "_axes", "_base", "_derived", "_models", "_modes", "_shape")
 
     def __init__(self, arm: ArmDescription, axes: Mapping[str, Iterable[object]]):
         if not isinstance(arm, ArmDescription):
@@ -86,7 +100,7 @@ class Sweep:
             checked.append((path, key, vals))
         self._base = arm
         self._axes = tuple(checked)
-        self._points = tuple(itertools.product(*(vals for _, _, vals in checked)))
+        self._shape = tuple(len(vals) for _, _, vals in checked)
         self._arms: dict[int, ArmDescription] = {}
         self._modes: dict[int, tuple[LinkModes, ...]] = {}
         self._models: dict[tuple[int, str, float, str], ArmModel] = {}
@@ -111,10 +125,17 @@ class Sweep:
     @property
     def points(self) -> tuple[dict[str, float], ...]:
         """Every grid point as ``{key path: value}``, the last axis fastest."""
-        return tuple(dict(zip(self.paths, p, strict=True)) for p in self._points)
+        return tuple(
+            dict(zip(self.paths, self._point(i), strict=True)) for i in range(len(self))
+        )
 
     def __len__(self) -> int:
-        return len(self._points)
+        return math.prod(self._shape)
+
+    def _point(self, i: int) -> tuple[float, ...]:
+        """The axis values of point ``i`` (made from the index, not stored)."""
+        at = grid_index(self._shape, i)
+        return tuple(vals[k] for (_, _, vals), k in zip(self._axes, at, strict=True))
 
     def values(self, path: str) -> tuple[float, ...]:
         """The values of axis ``path`` (not repeated over the other axes)."""
@@ -139,7 +160,7 @@ class Sweep:
         """The arm of point ``index``."""
         i = self._index(index)
         if i not in self._arms:
-            values = dict(zip(self.keys, self._points[i], strict=True))
+            values = dict(zip(self.keys, self._point(i), strict=True))
             self._arms[i] = set_values(self._base, values)
         return self._arms[i]
 
