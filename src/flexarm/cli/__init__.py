@@ -37,6 +37,7 @@ SUBCOMMANDS = (
     "shaper",
     "linearize",
     "move",
+    "sweep",
 )
 
 
