@@ -147,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
     _args.check_output_dirs(("--out", args.out), ("--csv", args.csv), ("--plot", args.plot))
     arm = load_arm(args.arm)
     spec = SweepSpec.build(arm, _params(args.param), args.outputs, zip=args.zip)
-    kept = points_kept(args.out)
+    kept = points_kept(args.out, spec)  # refuses another spec's points
     if kept is not None:
         print(
             f"resuming: {kept[0]} of {kept[1]} points kept in {partial_dir(args.out)}",

@@ -110,10 +110,7 @@ class _Store:
         if where.is_dir() and meta.is_file():
             saved = json.loads(meta.read_text(encoding="utf-8"))
             if saved.get("fingerprint") != fp:
-                raise ParameterError(
-                    f"{where} holds the finished points of a different sweep; "
-                    "run the same command to resume it, or remove the directory"
-                )
+                raise _different(where)
             self.chunk = int(saved["chunk_size"])
             self.n_chunks = math.ceil(len(self.spec) / self.chunk)
             for path in sorted(where.glob("chunk_*.npz")):
@@ -346,13 +343,30 @@ def run_sweep(
     return ds
 
 
-def points_kept(out: str | Path) -> tuple[int, int] | None:
-    """``(finished points, all points)`` kept in ``out``'s sidecar, or None."""
+def _different(where: Path) -> ParameterError:
+    return ParameterError(
+        f"{where} holds the finished points of a different sweep; run the same "
+        "command to resume it, or remove the directory"
+    )
+
+
+def points_kept(
+    out: str | Path, spec: SweepSpec | None = None
+) -> tuple[int, int] | None:
+    """``(finished points, all points)`` kept in ``out``'s sidecar, or None.
+
+    Raises
+    ------
+    ParameterError
+        With ``spec`` given: the sidecar is of another spec.
+    """
     d = partial_dir(out)
     meta = d / "spec.json"
     if not meta.is_file():
         return None
     saved = json.loads(meta.read_text(encoding="utf-8"))
+    if spec is not None and saved.get("fingerprint") != spec.fingerprint():
+        raise _different(d)
     chunk, n = int(saved["chunk_size"]), int(saved["n_points"])
     done = 0
     for path in d.glob("chunk_*.npz"):
