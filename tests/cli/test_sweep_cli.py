@@ -32,29 +32,37 @@ def test_sweep_writes_netcdf_csv_and_plot(arm_file, tmp_path, capsys):
     ])  # fmt: skip
     assert code == 0, capsys.readouterr().err
     with xr.open_dataset(out, engine="h5netcdf") as ds:
-        f = ds["link_frequencies_hz"].sel({"joints.1.stiffness": 1e4, "payload.mass": 0.5})
+        f = ds["link_frequencies_hz"].sel(
+            {"joints.1.stiffness": 1e4, "payload.mass": 0.5}
+        )
         from flexarm.io.key_paths import set_values
 
         one = set_values(
             tekweme_two_link(), {"joints.1.stiffness": 1e4, "payload.mass": 0.5}
         )
-        np.testing.assert_array_equal(f.values[0], modal_analysis(one)[0].frequencies_hz)
+        np.testing.assert_array_equal(
+            f.values[0], modal_analysis(one)[0].frequencies_hz
+        )
     assert (tmp_path / "s.png").stat().st_size > 1000
-    assert (tmp_path / "s.csv").read_text().startswith(
-        "point,joints.1.stiffness,payload.mass,variable,link,mode,joint,value,unit\n"
+    assert (
+        (tmp_path / "s.csv")
+        .read_text()
+        .startswith(
+            "point,joints.1.stiffness,payload.mass,variable,link,mode,joint,value,unit\n"
+        )
     )
 
 
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--param", "joints.3.stiffness=list:1"], "unknown key path 'joints.3.stiffness'"),
+        (["--param", "joints.3.stiffness=list:1"], "unknown key path 'joints.3"),
         (["--param", "joints.1.stiffness=log:1:1e5"], "does not parse"),
         (["--param", "joints.1.stiffness=lin:0:1:0"], "must be an integer >= 1"),
         (["--param", "joints.1.stiffness=log:-1:10:4"], "A > 0"),
         (["--param", "joints.1.stiffness"], "PATH=SPEC"),
-        (["--param", "joints.1.stiffness=list:1,2", "--param", "payload.mass=list:0,1,2",
-          "--zip"], "same number of values"),
+        (["--param", "joints.1.stiffness=list:1,2", "--param",
+          "payload.mass=list:0,1,2", "--zip"], "same number of values"),
         (["--param", "payload.mass=list:0,1", "--outputs", "nope"], "unknown output"),
         (["--param", "payload.mass=list:0,1", "--scheduler", "tcp://127.0.0.1:9"],
          "cannot reach the Dask scheduler"),
@@ -66,7 +74,8 @@ def test_bad_input_one_line_exit_2(arm_file, tmp_path, capsys, args, message):
     err = capsys.readouterr().err
     assert code == 2
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("flexarm: error: "), err
+    assert len(lines) == 1, err
+    assert lines[0].startswith("flexarm: error: ")
     assert message in lines[0]
     assert not (tmp_path / "x.nc").exists()
 
@@ -83,7 +92,8 @@ def test_without_xarray_names_the_extra(arm_file, tmp_path, capsys, monkeypatch)
     code = main(["sweep", str(arm_file), "--param", "payload.mass=list:0,1",
                  "--out", str(tmp_path / "x.nc")])  # fmt: skip
     err = capsys.readouterr().err.strip().splitlines()
-    assert code == 2 and len(err) == 1
+    assert code == 2
+    assert len(err) == 1
     assert 'pip install "flexarm[sweep]"' in err[0]
 
 
@@ -91,15 +101,21 @@ def test_changed_spec_is_refused(arm_file, tmp_path, capsys):
     out = tmp_path / "s.nc"
     partial = tmp_path / "s.nc.partial"
     partial.mkdir()
-    (partial / "spec.json").write_text('{"fingerprint": "other", "chunk_size": 1, "n_points": 2}')
+    (partial / "spec.json").write_text(
+        '{"fingerprint": "other", "chunk_size": 1, "n_points": 2}'
+    )
     code = main(["sweep", str(arm_file), "--param", "payload.mass=list:0,1",
                  "--workers", "1", "--out", str(out)])  # fmt: skip
     err = capsys.readouterr().err.strip().splitlines()
-    assert code == 2 and len(err) == 1 and err[0].startswith("flexarm: error: ")
+    assert code == 2
+    assert len(err) == 1
+    assert err[0].startswith("flexarm: error: ")
     assert "different sweep" in err[0]
 
 
-def test_ctrl_c_keeps_points_and_the_same_command_resumes(arm_file, tmp_path, capsys, monkeypatch):
+def test_ctrl_c_keeps_points_and_the_same_command_resumes(
+    arm_file, tmp_path, capsys, monkeypatch
+):
     import flexarm.sweep.run as sweep_run
 
     argv = ["sweep", str(arm_file), "--param", "joints.*.stiffness=list:1,10,100,inf",
@@ -115,7 +131,8 @@ def test_ctrl_c_keeps_points_and_the_same_command_resumes(arm_file, tmp_path, ca
     out = tmp_path / "s.nc"
     assert main([*argv, "--out", str(out)]) == 130
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "interrupted; 3 of 4 points kept" in err[0]
+    assert len(err) == 1
+    assert "interrupted; 3 of 4 points kept" in err[0]
     monkeypatch.setattr(sweep_run, "_after_chunk", None)
     assert main([*argv, "--out", str(out)]) == 0
     assert "resuming: 3 of 4 points" in capsys.readouterr().err

@@ -67,7 +67,9 @@ def test_modal_values_equal_single_runs(arm, modal):
 
 def test_table2_value_from_the_sweep(arm):
     # README / Table 2 (sigma = 300 row): f11, f12 = 1.0647, 7.3796 Hz
-    ds = run_sweep(arm, {"joints.*.stiffness": "list:300"}, "link_frequencies", workers=1)
+    ds = run_sweep(
+        arm, {"joints.*.stiffness": "list:300"}, "link_frequencies", workers=1
+    )
     np.testing.assert_allclose(
         ds["link_frequencies_hz"].values[0, 0], [1.0647, 7.3796], atol=5e-5
     )
@@ -79,7 +81,8 @@ def test_mode_counts_differ_nan_padded(arm):
     f = ds["link_frequencies_hz"].values
     direct = modal_analysis(set_values(arm, {"links.1.modes": 3}))[0].frequencies_hz
     np.testing.assert_array_equal(f[1, 0], direct)
-    assert np.isnan(f[0, 0, 1:]).all() and not np.isnan(f[0, 0, 0])
+    assert np.isnan(f[0, 0, 1:]).all()
+    assert not np.isnan(f[0, 0, 0])
 
 
 def test_simulation_and_move_metrics_equal_single_runs(arm):
@@ -97,15 +100,21 @@ def test_simulation_and_move_metrics_equal_single_runs(arm):
     for sigma in (150.0, math.inf):
         one = set_values(arm, {"joints.*.stiffness": sigma})
         model = assemble_model(one)
-        sol = simulate(model, 2.0, scenario="paper", shafts="held", raise_on_failure=False)
+        sol = simulate(
+            model, 2.0, scenario="paper", shafts="held", raise_on_failure=False
+        )
         at = ds.sel({"joints.*.stiffness": sigma})
         y = sol.tip_deflection
         assert at["peak_tip_deflection_m"].values[0] == np.max(np.abs(y))
         assert at["final_tip_deflection_m"].values[1] == y[-1]
         assert at["release_success"].values.tolist() == [1, 1]
-        f, zeta = linearize(model, shafts="servo", kp=[40, 40], kd=[4, 4]).oscillatory_modes()
+        f, zeta = linearize(
+            model, shafts="servo", kp=[40, 40], kd=[4, 4]
+        ).oscillatory_modes()
         np.testing.assert_array_equal(at["whole_arm_servo_hz"].values[0, : f.size], f)
-        np.testing.assert_array_equal(at["whole_arm_servo_zeta"].values[0, : f.size], zeta)
+        np.testing.assert_array_equal(
+            at["whole_arm_servo_zeta"].values[0, : f.size], zeta
+        )
         for k, shaper in enumerate(("none", "zv")):
             res = move(model, target=[0.5, 0.5], move_time=1.0, shaper=shaper)
             d = res.to_json_dict()  # the JSON names of `flexarm move --json`
@@ -113,7 +122,9 @@ def test_simulation_and_move_metrics_equal_single_runs(arm):
             settle = d["settling_time_s"]
             got = at["settling_time_s"].values[k]
             assert (math.isnan(got) and settle is None) or got == settle
-            np.testing.assert_array_equal(at["peak_torque_nm"].values[k], d["peak_torque_nm"])
+            np.testing.assert_array_equal(
+                at["peak_torque_nm"].values[k], d["peak_torque_nm"]
+            )
             assert at["move_end_s"].values[k] == d["move_end_s"]
     # shaping lowers the residual vibration (MODEL.md §7; ZV on the design mode)
     r = ds["residual_vibration_m"].values
@@ -135,8 +146,11 @@ def test_netcdf_and_csv_round_trip(arm, tmp_path, modal):
                     "mode", "joint", "value", "unit"]  # fmt: skip
     n_values = int(sum(np.isfinite(ds[v].values).sum() for v in ds.data_vars))
     assert len(rows) == n_values
-    last = [r for r in rows if r["point"] == "9" and r["variable"] == "link_frequencies_hz"]
-    assert last[0]["joints.*.stiffness"] == "inf" and last[0]["payload.mass"] == "0.2"
+    last = [
+        r for r in rows if r["point"] == "9" and r["variable"] == "link_frequencies_hz"
+    ]
+    assert last[0]["joints.*.stiffness"] == "inf"
+    assert last[0]["payload.mass"] == "0.2"
     assert float(last[3]["value"]) == ds["link_frequencies_hz"].values[2, 2, 1, 1]
 
 
@@ -146,7 +160,8 @@ def test_zip_shares_one_point_dimension(arm):
         "link_frequencies", zip=True, workers=1,
     )  # fmt: skip
     assert ds["link_frequencies_hz"].dims == ("point", "link", "link_mode")
-    assert ds["payload.mass"].dims == ("point",) and list(ds["point"].values) == [1, 2]
+    assert ds["payload.mass"].dims == ("point",)
+    assert list(ds["point"].values) == [1, 2]
     one = set_values(arm, {"joints.1.stiffness": 1000.0, "payload.mass": 0.3})
     np.testing.assert_array_equal(
         ds["link_frequencies_hz"].values[1, 1], modal_analysis(one)[1].frequencies_hz

@@ -143,8 +143,12 @@ def run(args: argparse.Namespace) -> int:
             f"`--chunk-size` must be an integer >= 1; got {args.chunk_size}"
         )
     if args.plot_mode < 1:
-        raise ParameterError(f"`--plot-mode` must be an integer >= 1; got {args.plot_mode}")
-    _args.check_output_dirs(("--out", args.out), ("--csv", args.csv), ("--plot", args.plot))
+        raise ParameterError(
+            f"`--plot-mode` must be an integer >= 1; got {args.plot_mode}"
+        )
+    _args.check_output_dirs(
+        ("--out", args.out), ("--csv", args.csv), ("--plot", args.plot)
+    )
     arm = load_arm(args.arm)
     spec = SweepSpec.build(arm, _params(args.param), args.outputs, zip=args.zip)
     kept = points_kept(args.out, spec)  # refuses another spec's points

@@ -18,7 +18,9 @@ if TYPE_CHECKING:
 __all__ = ["plot_sweep_lines", "plot_sweep_map"]
 
 
-def _axis(ax: object, which: str, values: np.ndarray, log: bool, labels: Sequence[str] | None) -> None:
+def _axis(
+    ax: object, which: str, values: np.ndarray, log: bool, labels: Sequence[str] | None
+) -> None:
     if labels is not None:
         getattr(ax, f"set_{which}ticks")(np.arange(len(labels)), labels)
     elif log:

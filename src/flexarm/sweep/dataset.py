@@ -104,7 +104,7 @@ def build_dataset(spec: SweepSpec, arrays: Mapping[str, FloatArray]) -> Any:
         data[name] = xr.Variable(
             (*spec.dims, *dims), arr, attrs={"units": unit, "description": description}
         )
-    attrs: dict[str, Any] = {
+    meta: dict[str, Any] = {
         "title": f"flexarm sweep of {spec.arm.name}",
         "flexarm_version": __version__,
         "arm": spec.arm.name,
@@ -113,8 +113,8 @@ def build_dataset(spec: SweepSpec, arrays: Mapping[str, FloatArray]) -> Any:
     }
     for p in spec.fixed:
         value = p.values[0]
-        attrs[f"fixed: {p.path}"] = str(value) if p.text else float(value)  # type: ignore[arg-type]
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+        meta[f"fixed: {p.path}"] = str(value) if p.text else float(value)  # type: ignore[arg-type]
+    return xr.Dataset(data, coords=coords, attrs=meta)
 
 
 def write_netcdf(ds: Any, path: str | Path) -> Path:

@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -60,7 +60,6 @@ if TYPE_CHECKING:
     from flexarm.description import ArmDescription
     from flexarm.dynamics.model import ArmModel
     from flexarm.sweep.settings import RunSettings
-    from flexarm.sweep.spec import SweepSpec
 
 __all__ = [
     "OUTPUTS",
@@ -334,8 +333,10 @@ def evaluate_point(
     return out
 
 
-def evaluate_chunk(spec: SweepSpec, start: int, stop: int) -> dict[str, FloatArray]:
+def evaluate_chunk(spec: Any, start: int, stop: int) -> dict[str, FloatArray]:
     """Every variable of points ``start .. stop - 1`` of ``spec``, stacked.
+
+    ``spec`` is a :class:`flexarm.sweep.spec.SweepSpec` (which imports this module).
 
     The one function that evaluates points (local worker processes and Dask run
     it): point by point, each arm built, used and dropped, so that a chunk holds

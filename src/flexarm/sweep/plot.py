@@ -25,18 +25,27 @@ def _label(ds: Any, name: str) -> str:
     return f"{name} [{unit}]" if unit and unit != "1" else name
 
 
-def _axis_data(ds: Any, name: str) -> tuple[np.ndarray, np.ndarray, bool, list[str] | None]:
+def _axis_data(
+    ds: Any, name: str
+) -> tuple[np.ndarray, np.ndarray, bool, list[str] | None]:
     """(positions, kept mask, log, tick labels) of parameter coordinate ``name``."""
     values = np.asarray(ds[name].values)
     if values.dtype.kind in "USO":  # a text setting: its words as ticks
-        return np.arange(values.size, dtype=float), np.ones(values.size, bool), False, [str(v) for v in values]
+        return (
+            np.arange(values.size, dtype=float),
+            np.ones(values.size, bool),
+            False,
+            [str(v) for v in values],
+        )
     v = values.astype(float)
     keep = np.isfinite(v)
     log = ds[name].attrs.get("spacing") == "log"
     return v[keep], keep, log, None
 
 
-def plot_dataset(ds: Any, path: str | Path, *, mode: int = 1, variable: str | None = None) -> Any:
+def plot_dataset(
+    ds: Any, path: str | Path, *, mode: int = 1, variable: str | None = None
+) -> Any:
     """Draw ``variable`` (default the first) of sweep Dataset ``ds`` to ``path``.
 
     Returns
@@ -51,7 +60,9 @@ def plot_dataset(ds: Any, path: str | Path, *, mode: int = 1, variable: str | No
     for d in da.dims:
         if d in ("link_mode", "arm_mode"):
             if mode > da.sizes[d]:
-                raise ParameterError(f"`mode` {mode} > the {da.sizes[d]} modes of {name}")
+                raise ParameterError(
+                    f"`mode` {mode} > the {da.sizes[d]} modes of {name}"
+                )
             pick[d] = mode - 1
         elif d in ("link", "joint"):
             pick[d] = 0
@@ -70,7 +81,8 @@ def plot_dataset(ds: Any, path: str | Path, *, mode: int = 1, variable: str | No
         x, kx, xlog, xt = _axis_data(ds, grid[0])
         y, ky, ylog, yt = _axis_data(ds, grid[1])
         return plot_sweep_map(
-            x, y, z[np.ix_(kx, ky)], x_label=_label(ds, grid[0]), y_label=_label(ds, grid[1]),
+            x, y, z[np.ix_(kx, ky)],
+            x_label=_label(ds, grid[0]), y_label=_label(ds, grid[1]),
             z_label=_label(ds, name), x_log=xlog, y_log=ylog, x_ticks=xt, y_ticks=yt,
             title=title, path=path,
         )  # fmt: skip

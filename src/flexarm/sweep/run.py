@@ -138,7 +138,7 @@ class _Store:
             self.arrays[name][start:stop] = result[name]
         if self.dir is not None:
             tmp = self.dir / f"tmp_chunk_{k:06d}.npz"
-            np.savez(tmp, **{name: result[name] for name in self.arrays})
+            np.savez(tmp, **{name: result[name] for name in self.arrays})  # type: ignore[arg-type]
             os.replace(tmp, self.dir / f"chunk_{k:06d}.npz")
         self.done.add(k)
 
@@ -292,9 +292,13 @@ def run_sweep(
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise ParameterError(f"`workers` must be an integer >= 1; got {workers!r}")
     if chunk_size is not None and (
-        isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1
+        isinstance(chunk_size, bool)
+        or not isinstance(chunk_size, int)
+        or chunk_size < 1
     ):
-        raise ParameterError(f"`chunk_size` must be an integer >= 1; got {chunk_size!r}")
+        raise ParameterError(
+            f"`chunk_size` must be an integer >= 1; got {chunk_size!r}"
+        )
     for name, target in (("out", out), ("csv", csv)):
         if target is not None and not Path(target).resolve().parent.is_dir():
             raise ParameterError(
@@ -306,7 +310,11 @@ def run_sweep(
         client = connect(scheduler)
         own_client = True
     try:
-        store = _Store(spec, chunk_size or default_chunk_size(spec), None if out is None else Path(out))
+        store = _Store(
+            spec,
+            chunk_size or default_chunk_size(spec),
+            None if out is None else Path(out),
+        )
         todo = [k for k in range(store.n_chunks) if k not in store.done]
         stream = progress if not isinstance(progress, bool) else None
         bar = SweepProgress(len(spec), stream=stream) if progress else None
@@ -373,4 +381,3 @@ def points_kept(
         k = int(path.stem.split("_")[1])
         done += min(n, (k + 1) * chunk) - k * chunk
     return done, n
-

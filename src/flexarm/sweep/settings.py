@@ -10,7 +10,8 @@ number the joints from 1, ``*`` for every joint, as :mod:`flexarm.io.key_paths` 
     damping           -           the model's damping: paper (default), none, modal:ZETA
     damping.modal     1           a modal damping ratio ZETA >= 0 (damping = modal:ZETA)
     kinematics        -           small-slope (default) or consistent
-    shaper            -           input shaper of the move: none (default), zv, zvd, zvdd, ei
+    shaper            -           input shaper of the move: none (default), zv, zvd,
+                                  zvdd, ei
     shaper.modes      1           design modes the shaper covers, an integer >= 1
     move.target.N     rad         target angle of shaft N of the move
     move.time         s           duration of the unshaped move, > 0
@@ -20,7 +21,8 @@ number the joints from 1, ``*`` for every joint, as :mod:`flexarm.io.key_paths` 
 
 >>> from flexarm.io.preset_arms import tekweme_two_link
 >>> s = RunSettings.for_arm(tekweme_two_link())
->>> s = s.apply(parse_setting("servo.kp.*", 2), 40.0).apply(parse_setting("servo.kp.2", 2), 5.0)
+>>> s = s.apply(parse_setting("servo.kp.*", 2), 40.0)
+>>> s = s.apply(parse_setting("servo.kp.2", 2), 5.0)
 >>> s.kp, s.shafts, s.damping
 ((40.0, 5.0), 'held', 'paper')
 """
@@ -96,7 +98,8 @@ class SettingPath:
 
 def is_setting(path: object) -> bool:
     """Whether ``path`` names a run setting rather than an arm-file key path."""
-    return isinstance(path, str) and path.strip().split(".")[0] in _HEADS + (
+    return isinstance(path, str) and path.strip().split(".")[0] in (
+        *_HEADS,
         "tolerance",
     )
 
@@ -113,7 +116,11 @@ def parse_setting(path: object, n_joints: int) -> SettingPath:
     if not isinstance(path, str):
         raise ParameterError(f"unknown run setting {path!r}; settings: {names}")
     parts = path.strip().split(".")
-    if len(parts) == 3 and ".".join(parts[:2]) in ("servo.kp", "servo.kd", "move.target"):
+    if len(parts) == 3 and ".".join(parts[:2]) in (
+        "servo.kp",
+        "servo.kd",
+        "move.target",
+    ):
         number = parts[2]
         if number == "*":
             indices = tuple(range(n_joints))
@@ -206,7 +213,9 @@ class RunSettings:
         if sp.name == "shaper.modes":
             x = v.as_float(sp.path, value)
             if not x.is_integer() or x < 1:
-                raise ParameterError(f"`{sp.path}` must be an integer >= 1; got {value!r}")
+                raise ParameterError(
+                    f"`{sp.path}` must be an integer >= 1; got {value!r}"
+                )
             return int(x)
         if sp.name in ("servo.kp.N", "servo.kd.N"):
             return v.non_negative(sp.path, value)
@@ -228,7 +237,7 @@ class RunSettings:
             vals = list(old) if old is not None else [math.nan] * self.n_joints
             for i in sp.indices:
                 vals[i] = float(x)  # type: ignore[arg-type]
-            return replace(self, **{key: tuple(vals)})
+            return replace(self, **{key: tuple(vals)})  # type: ignore[arg-type]
         fields = {
             "shafts": "shafts",
             "damping": "damping",
@@ -241,7 +250,7 @@ class RunSettings:
         }
         if sp.name == "damping.modal":
             return replace(self, damping=f"modal:{x!r}")
-        return replace(self, **{fields[sp.name]: x})
+        return replace(self, **{fields[sp.name]: x})  # type: ignore[arg-type]
 
     def gains(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
         """``(kp, kd)``, every joint's given.
@@ -274,5 +283,7 @@ class RunSettings:
                 "--param move.target.*=0.5)"
             )
         if self.move_time is None:
-            raise ParameterError("move outputs need `move.time` [s] (e.g. --param move.time=1)")
+            raise ParameterError(
+                "move outputs need `move.time` [s] (e.g. --param move.time=1)"
+            )
         return self.target, self.move_time

@@ -39,7 +39,7 @@ from flexarm.exceptions import ParameterError
 from flexarm.io.arm_file import arm_to_mapping
 from flexarm.io.key_paths import KeyPath, parse_key_path, set_values
 from flexarm.sweep.grid import _axis_value, grid_index
-from flexarm.sweep.outputs import output_variables, resolve_outputs
+from flexarm.sweep.outputs import needs, output_variables, resolve_outputs
 from flexarm.sweep.settings import RunSettings, SettingPath, is_setting, parse_setting
 
 __all__ = ["SPEC_FORMS", "Param", "SweepSpec", "parse_values"]
@@ -173,7 +173,9 @@ def _param(arm: ArmDescription, path: str, values: object) -> Param:
     if not isinstance(path, str):
         raise ParameterError(f"a parameter name must be a string; got {path!r}")
     key: KeyPath | SettingPath = (
-        parse_setting(path, arm.n_links) if is_setting(path) else parse_key_path(path, arm)
+        parse_setting(path, arm.n_links)
+        if is_setting(path)
+        else parse_key_path(path, arm)
     )
     if isinstance(values, str):
         raw, spacing = parse_values(path, values)
@@ -183,6 +185,7 @@ def _param(arm: ArmDescription, path: str, values: object) -> Param:
             raise ParameterError(f"`{path}` must have at least one value")
     else:
         raw, spacing = (values,), None
+    checked: tuple[object, ...]
     if isinstance(key, KeyPath):
         checked = tuple(_axis_value(arm, key, x) for x in raw)
     else:
@@ -325,8 +328,6 @@ class SweepSpec:
         for p, x in zip(self.swept, self.point(index), strict=True):
             if isinstance(p.key, SettingPath):
                 s = s.apply(p.key, x)
-        from flexarm.sweep.outputs import needs
-
         if needs(self.outputs, "servo") or (
             needs(self.outputs, "simulation") and s.shafts == "servo"
         ):
@@ -346,7 +347,12 @@ class SweepSpec:
             if isinstance(p.key, KeyPath) and p.key.integer:
                 for i in p.key.indices:
                     most[i] = max(most[i], *(int(x) for x in p.values))  # type: ignore[call-overload]
-        return {"link": n, "link_mode": max(most), "arm_mode": n + sum(most), "joint": n}
+        return {
+            "link": n,
+            "link_mode": max(most),
+            "arm_mode": n + sum(most),
+            "joint": n,
+        }
 
     @property
     def variables(self) -> dict[str, tuple[tuple[str, ...], str, str]]:
@@ -357,7 +363,9 @@ class SweepSpec:
         """A hash of everything that decides the results (the resume check)."""
         doc = {
             "arm": arm_to_mapping(self.arm),
-            "params": [[p.path, [repr(x) for x in p.values], p.spacing] for p in self.params],
+            "params": [
+                [p.path, [repr(x) for x in p.values], p.spacing] for p in self.params
+            ],
             "zip": self.zip,
             "outputs": list(self.outputs),
         }
