@@ -2,13 +2,14 @@
 
 Usage::
 
-    python benchmarks/run.py            # (a) .. (e), a few minutes
+    python benchmarks/run.py            # (a) .. (f), a few minutes
     python benchmarks/run.py a b        # a subset
     python benchmarks/run.py --no-python-baseline   # skip the slow pure-Python RHS
 
 See ``benchmarks/bench_simulate.py`` (a-d) and ``benchmarks/bench_control.py`` (e,
-the compiled servo loop against a Python callback) for what each item measures; the
-figures of the last run are in ``docs/simulation.md``.
+the compiled servo loop against a Python callback) and ``benchmarks/bench_sweep.py``
+(f, sweep points per second with 1 and 2 workers) for what each item measures; the
+figures of the last run are in ``docs/simulation.md`` and ``docs/sweeps.md`` (f).
 """
 
 from __future__ import annotations
@@ -22,12 +23,13 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import bench_control as bc
 import bench_simulate as bs
+import bench_sweep as bw
 
 
 def main(argv: list[str]) -> int:
     """Run the items named in ``argv`` (default all); return 0."""
     python_baseline = "--no-python-baseline" not in argv
-    items = [a for a in argv if not a.startswith("--")] or ["a", "b", "c", "d", "e"]
+    items = [a for a in argv if not a.startswith("--")] or ["a", "b", "c", "d", "e", "f"]
     import numba
     import numpy
     import scipy
@@ -43,6 +45,7 @@ def main(argv: list[str]) -> int:
         "c": bs.bench_c,
         "d": bs.bench_d,
         "e": bc.bench_e,
+        "f": bw.bench_f,
     }
     for item in items:
         t0 = time.perf_counter()

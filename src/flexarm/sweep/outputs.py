@@ -171,7 +171,7 @@ def resolve_outputs(outputs: Sequence[str] | str) -> tuple[str, ...]:
                 out.append(n)
     if not out:
         raise ParameterError(f"give at least one output: {', '.join(OUTPUTS)}")
-    return tuple(n for n in OUTPUTS if n in out)  # one order whatever the order given
+    return tuple(out)  # in the order given: the first is the one --plot draws
 
 
 def needs(outputs: Sequence[str], what: str) -> bool:

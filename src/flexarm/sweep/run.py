@@ -208,11 +208,11 @@ def connect(address: str) -> Any:
     Raises
     ------
     ParameterError
-        The scheduler cannot be reached (within 10 s).
+        The scheduler cannot be reached (within 5 s).
     """
     distributed = optional_import("distributed", "dask")
     try:
-        return distributed.Client(address, timeout=10)
+        return distributed.Client(address, timeout=5)
     except (OSError, TimeoutError, ValueError) as err:
         raise ParameterError(
             f"cannot reach the Dask scheduler at {address!r}: "
