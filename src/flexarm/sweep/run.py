@@ -154,13 +154,12 @@ def _local(
         for k in todo:
             yield k, evaluate_chunk(spec, *store.bounds(k))
         return
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures import FIRST_COMPLETED, wait
 
-    ctx = multiprocessing.get_context("spawn")  # numba and threads: no fork
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    pool = _pool(workers)
     queue = list(reversed(todo))
     running: dict[Any, int] = {}
+    ok = False
     try:
         while queue or running:
             while queue and len(running) < workers:
@@ -170,8 +169,31 @@ def _local(
             for fut in finished:
                 k = running.pop(fut)
                 yield k, fut.result()
+        ok = True
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        if not ok:  # interrupted or failed: the workers go, a later sweep starts anew
+            _POOLS.pop(workers, None)
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+#: Worker pools by size, kept for later sweeps of this process (their workers have
+#: imported flexarm and loaded its compiled kernels already); shut down at exit.
+_POOLS: dict[int, Any] = {}
+
+
+def _pool(workers: int) -> Any:
+    import atexit
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    if workers not in _POOLS:
+        if not _POOLS:
+            atexit.register(
+                lambda: [p.shutdown(cancel_futures=True) for p in _POOLS.values()]
+            )
+        ctx = multiprocessing.get_context("spawn")  # numba and threads: no fork
+        _POOLS[workers] = ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    return _POOLS[workers]
 
 
 def _dask(
