@@ -45,6 +45,7 @@ SUBCOMMANDS = (
     "maps",
     "animate",
     "identify",
+    "sweep",
 )
 
 
