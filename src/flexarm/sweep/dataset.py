@@ -27,21 +27,17 @@ from typing import Any
 
 import numpy as np
 
-from flexarm._optional import optional_import
 from flexarm._typing import FloatArray
 from flexarm._version import __version__
+from flexarm.io.netcdf import require_xarray
 from flexarm.sweep.spec import SweepSpec
 
-__all__ = ["CSV_COLUMNS", "build_dataset", "write_csv", "write_netcdf"]
+__all__ = ["CSV_COLUMNS", "build_dataset", "write_csv"]
 
 #: The CSV's columns after the parameters' (the parameters' come after ``point``).
 CSV_COLUMNS = ("variable", "link", "mode", "joint", "value", "unit")
 _INDEX_DIMS = ("link", "link_mode", "arm_mode", "joint")
 _FLAGS = ("release_success", "move_success")
-
-
-def _xarray() -> Any:
-    return optional_import("xarray", "sweep")
 
 
 def _coordinate(values: tuple[object, ...], text: bool) -> np.ndarray:
@@ -76,7 +72,7 @@ def build_dataset(spec: SweepSpec, arrays: Mapping[str, FloatArray]) -> Any:
     -------
     xarray.Dataset
     """
-    xr = _xarray()
+    xr = require_xarray()
     shape = spec.shape
     coords: dict[str, Any] = {}
     for p in spec.swept:
@@ -115,15 +111,6 @@ def build_dataset(spec: SweepSpec, arrays: Mapping[str, FloatArray]) -> Any:
         value = p.values[0]
         meta[f"fixed: {p.path}"] = str(value) if p.text else float(value)  # type: ignore[arg-type]
     return xr.Dataset(data, coords=coords, attrs=meta)
-
-
-def write_netcdf(ds: Any, path: str | Path) -> Path:
-    """Write ``ds`` as NetCDF-4 with the h5netcdf engine; return the path."""
-    optional_import("h5netcdf", "sweep")
-    optional_import("h5py", "sweep")
-    out = Path(path)
-    ds.to_netcdf(out, engine="h5netcdf")
-    return out
 
 
 def _text(x: object) -> str:

@@ -30,8 +30,9 @@ from flexarm._optional import optional_import
 from flexarm._typing import FloatArray
 from flexarm.description import ArmDescription
 from flexarm.exceptions import ParameterError
+from flexarm.io.netcdf import write_netcdf
 from flexarm.simulation.progress import ProgressBar
-from flexarm.sweep.dataset import build_dataset, write_csv, write_netcdf
+from flexarm.sweep.dataset import build_dataset, write_csv
 from flexarm.sweep.outputs import evaluate_chunk, needs
 from flexarm.sweep.spec import SweepSpec
 
