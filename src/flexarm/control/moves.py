@@ -161,7 +161,7 @@ class MoveProfile:
 
     def theta(self, t: ArrayLike) -> FloatArray:
         """Reference shaft angles [rad]: shape (n,) for scalar ``t``, else
-        (n, *t.shape)."""
+        ``(n, *t.shape)``."""
         return self._eval(t, 0)
 
     def theta_dot(self, t: ArrayLike) -> FloatArray:
@@ -233,7 +233,7 @@ class ShapedMove:
         return out
 
     def theta(self, t: ArrayLike) -> FloatArray:
-        """Shaped reference angles [rad]: shape (n,) or (n, *t.shape)."""
+        """Shaped reference angles [rad]: shape (n,) or ``(n, *t.shape)``."""
         return self._conv(self.move.theta, t)
 
     def theta_dot(self, t: ArrayLike) -> FloatArray:

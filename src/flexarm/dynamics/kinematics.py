@@ -226,7 +226,7 @@ def frames(
 def joint_positions(
     q: ArrayLike, modes: Sequence[LinkModes], *, kinematics: str = "small-slope"
 ) -> FloatArray:
-    """Positions ``r_1 .. r_(n+1)`` [m], shape (n + 1, 2); the last row is the tip.
+    """Positions ``r_1`` to ``r_(n+1)`` [m], shape (n + 1, 2); the last row is the tip.
 
     ``kinematics`` as in :func:`frames`.
     """
