@@ -25,14 +25,24 @@ sys.path.insert(0, str(SRC))
 os.environ["PYTHONPATH"] = os.pathsep.join(
     [str(SRC), *filter(None, [os.environ.get("PYTHONPATH")])]
 )
-# The kernels draw into PNGs; no window, whatever the caller's backend.
-os.environ.setdefault("MPLBACKEND", "agg")
+# The example kernels show every matplotlib Figure a cell returns as a PNG (flexarm's
+# plotting returns Figures that are not attached to pyplot, so the cells stay plain
+# Python): an IPython profile of the build's own, under _build, turns on the inline
+# backend at kernel start. The caller's own IPython profile is not used.
+_IPYTHONDIR = DOCS / "_build" / "ipython"
+(_IPYTHONDIR / "profile_default").mkdir(parents=True, exist_ok=True)
+(_IPYTHONDIR / "profile_default" / "ipython_kernel_config.py").write_text(
+    'c.IPKernelApp.matplotlib = "inline"\nc.InlineBackend.figure_formats = {"png"}\n',
+    encoding="utf-8",
+)
+os.environ["IPYTHONDIR"] = str(_IPYTHONDIR)
+os.environ.pop("MPLBACKEND", None)  # the kernel's own (inline), not the caller's
 
 import flexarm  # noqa: E402
 
 project = "flexarm"
 author = "the flexarm developers"
-copyright = "the flexarm developers"  # noqa: A001 (Sphinx's name)
+copyright = "the flexarm developers"
 release = version = flexarm.__version__
 
 extensions = [
@@ -215,6 +225,41 @@ def api_layout() -> dict[str, dict[str, list]]:
 
 
 autosummary_context = {"api": api_layout()}
+
+
+def _data_docstring(app, what, name, obj, options, lines) -> None:
+    """A constant's ``#:`` comment, never its type's docstring.
+
+    autodoc documents a constant from the module it is documented in; one defined
+    in a private module and exported by a public one has its ``#:`` comment there, and
+    without it autodoc would show the docstring of ``float`` or ``int``.
+    """
+    if what not in ("data", "attribute") or inspect.getdoc(type(obj)) is None:
+        return
+    if [ln.strip() for ln in lines if ln.strip()] != [
+        ln.strip() for ln in inspect.getdoc(type(obj)).splitlines() if ln.strip()
+    ]:
+        return
+    from sphinx.errors import PycodeError
+    from sphinx.pycode import ModuleAnalyzer
+
+    short = name.rsplit(".", 1)[-1]
+    lines[:] = []
+    for modname, module in sorted(sys.modules.items()):
+        if not modname.startswith("flexarm") or getattr(module, short, None) is not obj:
+            continue
+        try:
+            docs = ModuleAnalyzer.for_module(modname).find_attr_docs()
+        except PycodeError:  # a module without source: the next one
+            continue
+        if ("", short) in docs:
+            lines[:] = list(docs[("", short)])
+            return
+
+
+def setup(app) -> None:
+    app.connect("autodoc-process-docstring", _data_docstring)
+
 
 # ---------------------------------------------------------------- HTML
 html_theme = "pydata_sphinx_theme"

@@ -1,4 +1,4 @@
-"""Every example of the documentation site runs, with plain Python, and gives its numbers.
+"""Every example of the documentation site runs with plain Python and gives its numbers.
 
 The examples are MyST-NB text notebooks (docs/examples/*.md). Their ``{code-cell}``
 blocks are executed in order in one namespace, as the site build's kernel does (no
@@ -31,7 +31,8 @@ def _requires():
     spec = importlib.util.spec_from_file_location(
         "_docs_requires", EXAMPLES / "_requires.py"
     )
-    assert spec is not None and spec.loader is not None
+    assert spec is not None
+    assert spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -58,7 +59,7 @@ def run_page(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> dict
     cells = code_cells(EXAMPLES / name)
     assert cells, f"{name} has no code cells"
     for k, source in enumerate(cells):
-        exec(compile(source, f"{name}[cell {k + 1}]", "exec"), ns)  # noqa: S102
+        exec(compile(source, f"{name}[cell {k + 1}]", "exec"), ns)
     return ns
 
 
@@ -104,14 +105,21 @@ def check_paper_study(ns: dict) -> None:
 
     root = brentq(tip_mass_det, 0.5, 3.0, xtol=1e-14)
     rho = link.mass / link.length
-    f21 = root**2 / link.length**2 * math.sqrt(link.flexural_rigidity / rho) / (2 * math.pi)
+    f21 = (
+        root**2
+        / link.length**2
+        * math.sqrt(link.flexural_rigidity / rho)
+        / (2 * math.pi)
+    )
     np.testing.assert_allclose(table.computed_hz[-1, 2], f21, rtol=1e-9)
     # The spring at the base, MODEL.md §2 (10): EI phi''(0) = sigma phi'(0) for every
     # mode of the soft coupling; phi'(0) = 0 for the clamped one.
     zero = np.array([0.0])
     for lm, link in zip(ns["soft"], ns["arm"].links, strict=True):
         moment = link.flexural_rigidity * lm.shape(zero, derivative=2)[:, 0]
-        np.testing.assert_allclose(moment, 150.0 * lm.shape(zero, derivative=1)[:, 0], rtol=1e-8)
+        np.testing.assert_allclose(
+            moment, 150.0 * lm.shape(zero, derivative=1)[:, 0], rtol=1e-8
+        )
     for lm in ns["clamped"]:
         np.testing.assert_allclose(lm.shape(zero, derivative=1)[:, 0], 0.0, atol=1e-10)
     np.testing.assert_array_equal(
@@ -167,7 +175,8 @@ def check_release(ns: dict) -> None:
     fe = _fe_held_hz(300.0)
     np.testing.assert_allclose(ns["peaks"][0], fe[0], rtol=5e-5)
     np.testing.assert_allclose(ns["linear"], fe, rtol=1e-4)
-    assert ns["held"].success and ns["free"].success
+    assert ns["held"].success
+    assert ns["free"].success
     # The paper's initial state: link 1's tip deflected by 0.01 m (MODEL.md §5).
     model, q0 = ns["model"], ns["held"].x[:, 0]
     phi_tip = model.modes[0].shape(np.array([model.arm.links[0].length]))[:, 0]
@@ -183,7 +192,9 @@ def check_shaped_move(ns: dict) -> None:
         # (1, K) / (1 + K) at 0 and T_d / 2, K = exp(-zeta pi / sqrt(1 - zeta^2)),
         # T_d = 2 pi / (omega sqrt(1 - zeta^2)) (Singer & Seering 1990).
         times, amps = np.zeros(1), np.ones(1)
-        for f, z in zip(shaper.design_frequencies_hz, shaper.design_damping, strict=True):
+        for f, z in zip(
+            shaper.design_frequencies_hz, shaper.design_damping, strict=True
+        ):
             wd = 2 * math.pi * f * math.sqrt(1 - z**2)
             k = math.exp(-z * math.pi / math.sqrt(1 - z**2))
             times = (times[:, None] + np.array([0.0, math.pi / wd])[None, :]).ravel()
@@ -201,7 +212,11 @@ def check_shaped_move(ns: dict) -> None:
     l1, l2 = (link.length for link in ns["arm"].links)
     target = runs["unshaped"].tip_target
     np.testing.assert_allclose(
-        target, [l1 * math.cos(0.5) + l2 * math.cos(0.8), l1 * math.sin(0.5) + l2 * math.sin(0.8)]
+        target,
+        [
+            l1 * math.cos(0.5) + l2 * math.cos(0.8),
+            l1 * math.sin(0.5) + l2 * math.sin(0.8),
+        ],
     )
     # docs/control.md, "What sigma costs": the clamped ZV design leaves more than 4
     # times the true-sigma design's residual (18.7 measured), both far below the

@@ -37,6 +37,7 @@ __all__ = [
 #: Default step budget of :func:`~flexarm.simulation.run`: a fixed part plus a
 #: part per simulated second (see :func:`default_max_steps`).
 STEP_BUDGET_BASE = 20_000
+#: The step budget's part per simulated second (:data:`STEP_BUDGET_BASE`).
 STEP_BUDGET_PER_SECOND = 100_000
 
 

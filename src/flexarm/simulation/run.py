@@ -58,8 +58,9 @@ __all__ = [
     "simulate",
 ]
 
-#: Default relative and absolute tolerances of the local error per step.
+#: Default relative tolerance of the local error per step.
 DEFAULT_RTOL = 1e-8
+#: Default absolute tolerance of the local error per step.
 DEFAULT_ATOL = 1e-10
 #: Default output samples per second [Hz].
 DEFAULT_SAMPLE_RATE = 500.0
