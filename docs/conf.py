@@ -96,7 +96,9 @@ nb_kernel_rgx_aliases = {".*": "python3"}
 autosummary_generate = True
 autosummary_ignore_module_all = False
 autodoc_default_options = {"member-order": "bysource"}
-autodoc_typehints = "signature"
+# The numpydoc sections give every type with its units and shape; the annotations
+# (ArrayLike, FloatArray expanded by Python into long unions) would only repeat them.
+autodoc_typehints = "none"
 autodoc_class_signature = "mixed"
 numpydoc_show_class_members = False  # autodoc lists the members itself
 numpydoc_class_members_toctree = False

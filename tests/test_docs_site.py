@@ -1,12 +1,13 @@
 """The documentation site builds with the README's command, and nothing in it is broken.
 
-Slow (a full Sphinx build, the examples executed or read from the cache): run with
-``python -m pytest -m slow tests/test_docs_site.py``. The build command is taken from
-the README (the one line starting ``python -m sphinx``), so the documented command is
-the one tested. Then every local ``href`` / ``src`` of every built page must name a file
-that exists, and the landing page, an API page and the example pages must carry their
-figures; where Chromium is installed, those pages are rendered headless and the
-screenshots must not be blank (docs/checking-the-site.md).
+The tests of the built site are slow (a full Sphinx build, the examples executed or
+read from the cache): ``python -m pytest -m slow tests/test_docs_site.py``; the link
+checker's own test is fast. The build command is taken from the README (the one line
+starting ``python -m sphinx``), so the documented command is the one tested. Every
+local ``href`` / ``src`` of every built page must name a file that exists, and the
+landing page, an API page and the example pages must carry their figures; where
+Chromium is installed, those pages are rendered headless and the screenshots must not
+be blank (docs/checking-the-site.md).
 """
 
 from __future__ import annotations
@@ -25,8 +26,6 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 HTML = ROOT / "docs" / "_build" / "html"
-
-pytestmark = pytest.mark.slow
 
 
 def readme_build_command() -> list[str]:
@@ -75,6 +74,8 @@ def broken_links(root: Path) -> list[str]:
     """``page -> target`` for every local href/src under ``root`` naming no file."""
     broken = []
     for page in sorted(root.rglob("*.html")):
+        if page.relative_to(root).parts[0] == "_static":
+            continue  # the theme's assets (a Jinja macro file among them), not pages
         for target in _parse(page).targets:
             path = _local(target)
             if path is not None and not (page.parent / path).exists():
@@ -87,6 +88,8 @@ def test_broken_link_check_finds_a_broken_link(tmp_path: Path) -> None:
     # external and in-page ones ignored.
     (tmp_path / "sub").mkdir()
     (tmp_path / "sub" / "b.html").write_text("<p>b</p>", encoding="utf-8")
+    (tmp_path / "_static").mkdir()
+    (tmp_path / "_static" / "macros.html").write_text('<a href="{{ x }}">', "utf-8")
     (tmp_path / "a.html").write_text(
         '<a href="sub/b.html#x">ok</a><a href="missing.html">bad</a>'
         '<a href="https://example.org/">ext</a><a href="#top">top</a>'
@@ -120,6 +123,7 @@ def built_site() -> Path:
     return HTML
 
 
+@pytest.mark.slow
 def test_site_has_no_broken_internal_link(built_site: Path) -> None:
     assert broken_links(built_site) == []
 
@@ -128,6 +132,7 @@ def _figures(page: Path) -> list[str]:
     return [s for s in _parse(page).images if s.endswith(".png")]
 
 
+@pytest.mark.slow
 def test_pages_carry_their_figures(built_site: Path) -> None:
     assert any("shaping_cost" in s for s in _figures(built_site / "index.html"))
     examples = sorted((built_site / "examples").glob("[0-9]*.html"))
@@ -145,6 +150,7 @@ def _chromium() -> str | None:
     return shutil.which("chromium") or shutil.which("chromium-browser")
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(
     _chromium() is None, reason="no chromium on PATH (apt-get install chromium)"
 )
