@@ -203,17 +203,9 @@ def identify(
 
     reference = [x.scale if x.kind == "stiffness" else x.initial for x in params]
     forward: Any
+    drive: dict[str, Any] = {"shafts": shafts, "kp": kp, "kd": kd, "damping": damping}
     if kind == "frequencies":
-        forward = FrequencyModel(
-            arm,
-            params,
-            meas,
-            shafts=shafts,
-            kp=kp,
-            kd=kd,
-            damping=damping,
-            reference=reference,
-        )
+        forward = FrequencyModel(arm, params, meas, **drive, reference=reference)
         y = meas.frequency_hz
         w = meas.std_hz
         unit = "Hz"
@@ -228,10 +220,7 @@ def identify(
             arm,
             params,
             meas,
-            shafts=shafts,
-            kp=kp,
-            kd=kd,
-            damping=damping,
+            **drive,
             scenario=None if init is not None else "paper",
             initial=init,
             method=method,

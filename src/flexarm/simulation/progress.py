@@ -9,7 +9,39 @@ from typing import TextIO
 __all__ = ["ProgressBar", "StepProgress"]
 
 
-class ProgressBar:
+class _TerminalLine:
+    """One line on ``stream`` (default stderr) that is drawn only on a terminal (or
+    with ``force``) and only once the run has taken ``delay`` seconds of wall time,
+    so that short runs and redirected output stay clean."""
+
+    def __init__(self, stream: TextIO | None, delay: float, force: bool) -> None:
+        self.stream = sys.stderr if stream is None else stream
+        self.delay = float(delay)
+        isatty = getattr(self.stream, "isatty", None)
+        self.enabled = force or bool(isatty is not None and isatty())
+        self._t0 = time.perf_counter()
+        self.drawn = False
+
+    def _elapsed(self) -> float | None:
+        """Wall seconds since the start, or None while the line is not to be drawn."""
+        if not self.enabled:
+            return None
+        elapsed = time.perf_counter() - self._t0
+        return None if elapsed < self.delay else elapsed
+
+    def _draw(self, text: str) -> None:
+        self.stream.write(text)
+        self.stream.flush()
+        self.drawn = True
+
+    def close(self) -> None:
+        """End the line if anything was drawn."""
+        if self.drawn:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+class ProgressBar(_TerminalLine):
     """Progress of a simulation in simulated time, as a one-line bar.
 
     Call it with the simulated time reached; it draws only if ``stream`` is a
@@ -47,17 +79,12 @@ class ProgressBar:
         label: str = "simulating",
         counter: str | None = None,
     ) -> None:
+        super().__init__(stream, delay, force)
         self.t_start = float(t_start)
         self.t_end = float(t_end)
-        self.stream = sys.stderr if stream is None else stream
-        self.delay = float(delay)
         self.width = int(width)
         self.label = label
         self.counter = counter
-        isatty = getattr(self.stream, "isatty", None)
-        self.enabled = force or bool(isatty is not None and isatty())
-        self._t0 = time.perf_counter()
-        self.drawn = False
 
     def fraction(self, t: float) -> float:
         """Fraction of the span done at simulated time ``t``, in [0, 1]."""
@@ -81,23 +108,12 @@ class ProgressBar:
 
     def __call__(self, t: float) -> None:
         """Report that the integration has reached simulated time ``t`` [s]."""
-        if not self.enabled:
-            return
-        elapsed = time.perf_counter() - self._t0
-        if elapsed < self.delay:
-            return
-        self.stream.write(self.render(t, elapsed))
-        self.stream.flush()
-        self.drawn = True
-
-    def close(self) -> None:
-        """End the line if anything was drawn."""
-        if self.drawn:
-            self.stream.write("\n")
-            self.stream.flush()
+        elapsed = self._elapsed()
+        if elapsed is not None:
+            self._draw(self.render(t, elapsed))
 
 
-class StepProgress:
+class StepProgress(_TerminalLine):
     """Progress of a run made of steps of unknown number, as one rewritten line.
 
     Call it with each step's message: on a terminal (or ``force``), once the run
@@ -124,32 +140,17 @@ class StepProgress:
         delay: float = 1.0,
         force: bool = False,
     ) -> None:
+        super().__init__(stream, delay, force)
         self.label = label
-        self.stream = sys.stderr if stream is None else stream
-        self.delay = float(delay)
-        isatty = getattr(self.stream, "isatty", None)
-        self.enabled = force or bool(isatty is not None and isatty())
-        self._t0 = time.perf_counter()
         self.steps = 0
-        self.drawn = False
         self._width = 0
 
     def __call__(self, message: str) -> None:
         """Report that the step ``message`` begins."""
         self.steps += 1
-        if not self.enabled:
-            return
-        elapsed = time.perf_counter() - self._t0
-        if elapsed < self.delay:
+        elapsed = self._elapsed()
+        if elapsed is None:
             return
         text = f"{self.label}: step {self.steps}: {message}, {elapsed:.1f} s elapsed"
-        self.stream.write("\r" + text.ljust(self._width))
+        self._draw("\r" + text.ljust(self._width))
         self._width = max(self._width, len(text))
-        self.stream.flush()
-        self.drawn = True
-
-    def close(self) -> None:
-        """End the line if anything was drawn."""
-        if self.drawn:
-            self.stream.write("\n")
-            self.stream.flush()

@@ -37,7 +37,6 @@ from flexarm.sweep.outputs import evaluate_chunk, needs
 from flexarm.sweep.spec import SweepSpec
 
 __all__ = [
-    "SweepProgress",
     "default_chunk_size",
     "partial_dir",
     "run_sweep",
@@ -45,24 +44,6 @@ __all__ = [
 
 #: Called in the main process after each chunk is kept (tests interrupt with it).
 _after_chunk: Callable[[int], None] | None = None
-
-
-class SweepProgress(ProgressBar):
-    """The progress bar of a sweep, in points done (stderr, when a terminal)."""
-
-    def __init__(self, n_points: int, **kwargs: Any) -> None:
-        super().__init__(0.0, float(n_points), **kwargs)
-
-    def render(self, t: float, elapsed: float) -> str:
-        """The bar text after ``t`` points in ``elapsed`` wall seconds."""
-        f = self.fraction(t)
-        full = round(f * self.width)
-        eta = elapsed * (1.0 - f) / f if f > 0 else float("nan")
-        return (
-            f"\rsweep [{'#' * full}{'.' * (self.width - full)}] {100 * f:5.1f}% "
-            f"{int(t)}/{int(self.t_end)} points, {elapsed:.1f} s elapsed, "
-            f"~{eta:.0f} s left"
-        )
 
 
 def default_chunk_size(spec: SweepSpec) -> int:
@@ -340,7 +321,11 @@ def run_sweep(
         )
         todo = [k for k in range(store.n_chunks) if k not in store.done]
         stream = progress if not isinstance(progress, bool) else None
-        bar = SweepProgress(len(spec), stream=stream) if progress else None
+        bar = (
+            ProgressBar(0, len(spec), stream=stream, label="sweep", counter="point")
+            if progress
+            else None
+        )
         if bar is not None:
             bar(store.points_done())
         if client is not None:
