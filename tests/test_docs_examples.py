@@ -20,6 +20,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+from support.beams import first_root, spring_hinged_free_det
+
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "docs" / "examples"
 PAGES = sorted(p.name for p in EXAMPLES.glob("[0-9]*.md"))
@@ -129,26 +131,6 @@ def check_paper_study(ns: dict) -> None:
 
 
 # ------------------------------------------------------- link modes over sigma
-def _spring_hinged_free_det(s: float):
-    # Euler-Bernoulli beam w = A cos bx + B sin bx + C cosh bx + D sinh bx, u = b l,
-    # s = sigma l / EI: w(0) = 0, EI w''(0) = sigma w'(0), w''(l) = w'''(l) = 0.
-    def det(u: float) -> float:
-        rows = [
-            [1.0, 0.0, 1.0, 0.0],
-            [-u, -s, u, -s],
-            [-math.cos(u), -math.sin(u), math.cosh(u), math.sinh(u)],
-            [math.sin(u), -math.cos(u), math.sinh(u), math.cosh(u)],
-        ]
-        return float(np.linalg.det(rows))
-
-    return det
-
-
-def _first_root(det, lo=0.02, hi=6.0, n=3000) -> float:
-    grid = np.linspace(lo, hi, n)
-    vals = np.array([det(u) for u in grid])
-    k = int(np.flatnonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))[0])
-    return brentq(det, grid[k], grid[k + 1], xtol=1e-14)
 
 
 def check_link_modes_over_sigma(ns: dict) -> None:
@@ -162,7 +144,7 @@ def check_link_modes_over_sigma(ns: dict) -> None:
     # The spring-hinged-free determinant, solved independently, at finite sigmas.
     for k in (1, 8, 16, 24):
         s = sigmas[k] * link.length / link.flexural_rigidity
-        ref = _first_root(_spring_hinged_free_det(s))
+        ref = first_root(spring_hinged_free_det(s), lo=0.02, n=3000)
         np.testing.assert_allclose(roots[k, 0], ref, rtol=1e-9)
     assert np.all(np.diff(roots[1:-1, 0]) > 0.0)  # the spring mode rises with sigma
     assert ns["fig"] is not None

@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+from support.beams import first_root, spring_hinged_free_det
+
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
@@ -58,26 +60,6 @@ def check_quickstart(ns: dict, tmp_path: Path) -> None:
 
 
 # ------------------------------------------------------- link modes over sigma
-def _first_root(det, lo=0.05, hi=6.0, n=2000) -> float:
-    grid = np.linspace(lo, hi, n)
-    vals = np.array([det(u) for u in grid])
-    k = int(np.flatnonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))[0])
-    return brentq(det, grid[k], grid[k + 1], xtol=1e-14)
-
-
-def _spring_hinged_free_det(s: float):
-    # Euler-Bernoulli beam w = A cos bx + B sin bx + C cosh bx + D sinh bx, u = b l,
-    # s = sigma l / EI: w(0) = 0, EI w''(0) = sigma w'(0), w''(l) = w'''(l) = 0.
-    def det(u: float) -> float:
-        rows = [
-            [1.0, 0.0, 1.0, 0.0],
-            [-u, -s, u, -s],
-            [-math.cos(u), -math.sin(u), math.cosh(u), math.sinh(u)],
-            [math.sin(u), -math.cos(u), math.sinh(u), math.cosh(u)],
-        ]
-        return float(np.linalg.det(rows))
-
-    return det
 
 
 def check_link_modes_over_sigma(ns: dict, tmp_path: Path) -> None:
@@ -92,7 +74,7 @@ def check_link_modes_over_sigma(ns: dict, tmp_path: Path) -> None:
     link = ns["link"]
     for sigma in (1.0, 10.0, 100.0, 1000.0):
         s = sigma * link.length / link.flexural_rigidity
-        ref = _first_root(_spring_hinged_free_det(s))
+        ref = first_root(spring_hinged_free_det(s))
         np.testing.assert_allclose(roots[sigma], ref, rtol=1e-9)
     finite = [roots[s] for s in ns["sigmas"] if 0.0 < s < math.inf]
     assert np.all(np.diff(finite) > 0.0)
