@@ -64,7 +64,8 @@ def coordinate_columns(modes_per_link: Sequence[int]) -> tuple[str, ...]:
 
 
 def frame_times(t_start: float, t_end: float, fps: float) -> FloatArray:
-    """Frame times ``t_start + k / fps`` [s], ``k = 0 .. floor((t_end - t_start) fps)``.
+    """Frame times ``t_start + k / fps`` [s], ``k`` from 0 to
+    ``floor((t_end - t_start) fps)``.
 
     There are :func:`flexarm.plotting.animation.frame_count` of them; the last is at
     most ``t_end`` (clipped against round-off).

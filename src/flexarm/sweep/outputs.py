@@ -334,7 +334,7 @@ def evaluate_point(
 
 
 def evaluate_chunk(spec: Any, start: int, stop: int) -> dict[str, FloatArray]:
-    """Every variable of points ``start .. stop - 1`` of ``spec``, stacked.
+    """Every variable of points ``start`` to ``stop - 1`` of ``spec``, stacked.
 
     ``spec`` is a :class:`flexarm.sweep.spec.SweepSpec` (which imports this module).
 
