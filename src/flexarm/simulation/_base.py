@@ -21,6 +21,7 @@ __all__ = [
     "STATUS_MESSAGES",
     "IntegrationResult",
     "RunSetup",
+    "SampleGrid",
     "budget_message",
     "check_budget",
     "finish_run",
@@ -118,6 +119,67 @@ def check_budget(max_steps: object, max_wall_time: object) -> tuple[int, float]:
     if not wall > 0.0:
         raise ParameterError(f"`max_wall_time` must be > 0 s; got {wall:g}")
     return int(max_steps), wall
+
+
+class SampleGrid:
+    """Output times, generated a block at a time (long runs never hold them all).
+
+    Either explicit times (``times``) or the uniform grid ``t_i = i / rate``,
+    ``i = 0 .. n_uniform - 1``, followed by ``end`` when it is given (a duration that
+    is not a whole number of sample periods). :meth:`block` gives the same values as
+    slicing the whole array (``np.arange(n) / rate`` divides each integer alike).
+
+    Parameters
+    ----------
+    times : array_like, shape (n_t,), optional
+        Explicit output times [s].
+    rate : float
+        Samples per second [Hz] of the uniform grid (without ``times``).
+    n_uniform : int
+        Number of uniform samples.
+    end : float, optional
+        A last sample [s] after the uniform ones.
+    """
+
+    def __init__(
+        self,
+        times: ArrayLike | None = None,
+        *,
+        rate: float = 0.0,
+        n_uniform: int = 0,
+        end: float | None = None,
+    ) -> None:
+        self._times = (
+            None
+            if times is None
+            else np.ascontiguousarray(np.asarray(times, dtype=np.float64).ravel())
+        )
+        self.rate = float(rate)
+        self.n_uniform = int(n_uniform)
+        self.end = end
+        self.size = (
+            self._times.size
+            if self._times is not None
+            else self.n_uniform + (end is not None)
+        )
+
+    def block(self, i0: int, i1: int) -> FloatArray:
+        """The times of samples ``i0 <= i < i1`` [s], a new float64 array."""
+        i1 = min(i1, self.size)
+        if self._times is not None:
+            return self._times[i0:i1].copy()
+        te = np.arange(i0, min(i1, self.n_uniform)) / self.rate
+        if self.end is not None and i1 > self.n_uniform:
+            te = np.append(te, self.end)
+        return np.ascontiguousarray(te, dtype=np.float64)
+
+    def first(self) -> float:
+        """The first sample time [s]."""
+        return float(self.block(0, 1)[0])
+
+    def last(self) -> float:
+        """The last sample time [s]."""
+        return float(self.block(self.size - 1, self.size)[0])
 
 
 class RunSetup(NamedTuple):

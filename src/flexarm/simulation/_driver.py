@@ -42,6 +42,7 @@ from flexarm._typing import ArrayLike, FloatArray
 from flexarm.simulation._base import (
     IntegrationResult,
     RunSetup,
+    SampleGrid,
     check_budget,
     finish_run,
     prepare_run,
@@ -287,7 +288,7 @@ class Integrator:
 
     def run(
         self,
-        t_eval: ArrayLike,
+        t_eval: ArrayLike | SampleGrid,
         y0: ArrayLike,
         *,
         data: Any = (),
@@ -302,12 +303,14 @@ class Integrator:
         y_limit: float = math.inf,
         n_chunks: int = 1,
         callback: Callable[[float], None] | None = None,
+        block_size: int | None = None,
+        on_block: Callable[[FloatArray, FloatArray], None] | None = None,
     ) -> IntegrationResult:
         """Integrate ``dy/dt = rhs(t, y, seg, data)`` and sample at ``t_eval``.
 
         Parameters
         ----------
-        t_eval : array_like, shape (n_t,)
+        t_eval : array_like, shape (n_t,), or SampleGrid
             Output times [s], non-decreasing, inside ``t_span``.
         y0 : array_like, shape (n,)
             Initial state.
@@ -338,60 +341,136 @@ class Integrator:
             each (progress reporting); the step sequence does not depend on it.
         callback : callable, optional
             ``callback(t_reached)``.
+        block_size : int, optional
+            With ``on_block``: the samples are produced ``block_size`` at a time
+            into one buffer of that size, and handed to ``on_block(t, y)`` (times
+            (k,), states (k, n), valid only during the call) as each block is
+            complete; the result then holds no samples. The steps, and every
+            sample, are those of a run without blocks (a step that passes the end
+            of a block fills the next block from its dense output).
+        on_block : callable, optional
+            The consumer of the blocks (see ``block_size``).
 
         Returns
         -------
         IntegrationResult
-            Samples up to the point reached; check ``success``.
+            Samples up to the point reached (none with ``on_block``); check
+            ``success``.
 
         Raises
         ------
         ParameterError
             An argument out of range.
         """
-        run = prepare_run(t_eval, y0, t_span, stops, rtol, atol, max_step, first_step)
+        grid = t_eval if isinstance(t_eval, SampleGrid) else None
+        probe = (
+            np.array([grid.first(), grid.last()]) if grid is not None else t_eval
+        )
+        run = prepare_run(probe, y0, t_span, stops, rtol, atol, max_step, first_step)
+        if grid is None:
+            grid = SampleGrid(run.t_eval)
         steps, wall = check_budget(max_steps, max_wall_time)
         self._check(run)
         y = run.y
-        te = run.t_eval
         n = y.size
+        n_t = grid.size
         f = np.empty(n)
         state = np.zeros(self.n_state)
-        out = np.full((te.size, n), np.nan)
+        streamed = on_block is not None
+        size = n_t if not streamed or block_size is None else max(1, int(block_size))
+        size = min(size, n_t)
+        # a block's buffer holds one sample more: the first of the next block, so
+        # that a step decides on its dense output exactly as in one block
+        buffer = np.full((size + (size < n_t), n), np.nan)
         ws = self._workspace(n)
         t_start = time.perf_counter()
         self._start(
             y, f, run.t0, run.t1, run.rtol, run.atol, run.h_max, run.first_step, data,
             state, *self._start_args(ws),
         )  # fmt: skip
-        k = max(1, min(int(n_chunks), te.size))
-        bounds = np.linspace(0, te.size, k + 1).round().astype(np.int64)[1:]
-        quantum = _FIRST_QUANTUM
-        for i_stop in bounds:
-            while True:
-                taken = int(state[5] + state[6])
-                cap = steps if math.isinf(wall) else min(steps, taken + quantum)
-                t_call = time.perf_counter()
-                self._chunk(
-                    state, y, f, te, out, int(i_stop), run.stops, run.rtol, run.atol,
-                    run.h_max, cap, float(y_limit), data, *ws,
-                )  # fmt: skip
-                if state[7] != -3 or cap >= steps:
+        k = max(1, min(int(n_chunks), n_t))
+        bounds = np.linspace(0, n_t, k + 1).round().astype(np.int64)[1:]
+        quantum = [_FIRST_QUANTUM]
+        te = buffer[:0, 0]
+        out = buffer[:0]
+        for i0 in range(0, n_t, size):
+            i1 = min(i0 + size, n_t)
+            carried = int(state[2]) - out.shape[0] + 1 if i0 else 0
+            if carried > 0:  # the previous block filled this block's first sample
+                row = out[-1].copy()
+            te = grid.block(i0, i1 + 1 if i1 < n_t else i1)
+            out = buffer[: te.size]
+            out[:] = np.nan
+            if carried > 0:
+                out[0] = row
+            state[2] = max(carried, 0)
+            stops_here = [int(b) - i0 for b in bounds if i0 < b < i1] + [i1 - i0]
+            for i_stop in stops_here:
+                self._advance_to(
+                    state, y, f, te, out, i_stop, run, steps, wall, y_limit, data, ws,
+                    t_start, quantum,
+                )
+                if callback is not None:
+                    callback(float(state[0]))
+                if state[7] < 0:
                     break
-                # paused on the wall-clock check, not on the step budget
-                state[7] = 0.0
-                now = time.perf_counter()
-                if now - t_start > wall:
-                    state[7] = -5.0
-                    break
-                if now - t_call < 0.5 * _CHECK_EVERY:
-                    quantum *= 2
-            if callback is not None:
-                callback(float(state[0]))
+            if streamed and on_block is not None:
+                last = i1 == n_t or state[7] < 0
+                filled = int(state[2]) if last else min(int(state[2]), i1 - i0)
+                on_block(te[:filled], out[:filled])
             if state[7] < 0:
                 break
         self._finish(state)
+        if streamed:
+            # no samples in the result: they went to on_block
+            done = state.copy()
+            done[2] = 0.0
+            return finish_run(
+                done, te[:0], out[:0], y, max_steps=steps, max_wall_time=wall
+            )
         return finish_run(state, te, out, y, max_steps=steps, max_wall_time=wall)
+
+    def _advance_to(
+        self,
+        state: FloatArray,
+        y: FloatArray,
+        f: FloatArray,
+        te: FloatArray,
+        out: FloatArray,
+        i_stop: int,
+        run: RunSetup,
+        steps: int,
+        wall: float,
+        y_limit: float,
+        data: Any,
+        ws: tuple[Any, ...],
+        t_start: float,
+        quantum: list[int],
+    ) -> None:
+        """Call the compiled chunk until the samples ``< i_stop`` of ``out`` are filled.
+
+        Between calls the wall-clock budget is checked (the step budget is the
+        compiled routine's); ``quantum[0]``, steps per call, doubles while calls are
+        short.
+        """
+        while True:
+            taken = int(state[5] + state[6])
+            cap = steps if math.isinf(wall) else min(steps, taken + quantum[0])
+            t_call = time.perf_counter()
+            self._chunk(
+                state, y, f, te, out, int(i_stop), run.stops, run.rtol, run.atol,
+                run.h_max, cap, float(y_limit), data, *ws,
+            )  # fmt: skip
+            if state[7] != -3 or cap >= steps:
+                return
+            # paused on the wall-clock check, not on the step budget
+            state[7] = 0.0
+            now = time.perf_counter()
+            if now - t_start > wall:
+                state[7] = -5.0
+                return
+            if now - t_call < 0.5 * _CHECK_EVERY:
+                quantum[0] *= 2
 
 
 _COMPILED: dict[Any, Integrator] = {}

@@ -93,26 +93,39 @@ def _scipy_dop853_module() -> Any:
 # ---------------------------------------------------------------- compiled parts
 def _dop853_chunk(
     state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps, y_limit,
-    data, A, B, C, E3, E5, D,
+    data, A, B, C, E3, E5, D, F, y_old,
 ):  # pragma: no cover - compiled  # fmt: skip
     """Advance until samples ``< i_stop`` are filled or the run ends or fails.
 
-    A step fills every sample it covers, also those at or past ``i_stop``.
+    A step fills every sample it covers, also those at or past ``i_stop``; samples
+    before the current time that are still empty (a new block of output times,
+    :meth:`~flexarm.simulation._driver.Integrator.run`) are filled first from the
+    last step's dense output.
 
-    ``state`` (float64, 8) = [t, h_abs, i_next, seg, nfev, n_accepted, n_rejected,
-    status]; ``y``, ``f`` (n,) are the current state and derivative (updated in place);
+    ``state`` (float64, 11) = [t, h_abs, i_next, seg, nfev, n_accepted, n_rejected,
+    status, t_old, h_old, dense]: ``t_old``, ``h_old`` the start and size of the last
+    step, ``dense`` 1 if its dense output ``F`` (7, n) about ``y_old`` (n) was
+    formed; ``y``, ``f`` (n,) are the current state and derivative (updated in place);
     ``out`` (n_t, n) receives the samples; ``stops`` (n_seg,) ascending, last = t_end.
     """
     n = y.shape[0]
+    n_t = t_eval.shape[0]
+    if state[10] != 0.0:
+        i_next = int(state[2])
+        while i_next < n_t and t_eval[i_next] < state[0]:
+            _dense_sample(out, i_next, t_eval[i_next], state[8], state[9], y_old, F)
+            i_next += 1
+        state[2] = i_next
     t, h_abs, i_next, seg, nfev, n_acc, n_rej = _driver.resume(
         state, out, t_eval, i_stop, y
     )
     status = 0
-    n_t = t_eval.shape[0]
     K = np.empty((_N_STAGES_EXTENDED, n))
     y_new = np.empty(n)
     ytmp = np.empty(n)
-    F = np.empty((7, n))
+    t_old = state[8]
+    h_old = state[9]
+    dense = state[10]
 
     h = h_abs  # the step and its end, of the trial below
     t_new = t
@@ -178,7 +191,11 @@ def _dop853_chunk(
             status = -4
             break
         # dense output for all samples strictly inside (t, t_new), past i_stop too
+        dense = 0.0
         if i_next < n_t and t_eval[i_next] < t_new:
+            dense = 1.0
+            t_old = t
+            h_old = h
             last = _N_STAGES_EXTENDED
             _stages(K, _N_STAGES + 1, last, t, h, y, ytmp, seg, data, A, C)
             nfev += _N_STAGES_EXTENDED - _N_STAGES - 1
@@ -192,17 +209,9 @@ def _dop853_chunk(
                     for r in range(_N_STAGES_EXTENDED):
                         acc += D[p, r] * K[r, k]
                     F[3 + p, k] = h * acc
+                y_old[k] = y[k]
             while i_next < n_t and t_eval[i_next] < t_new:
-                x = (t_eval[i_next] - t) / h
-                for k in range(n):
-                    v = 0.0
-                    for p in range(7):
-                        v += F[6 - p, k]
-                        if p % 2 == 0:
-                            v *= x
-                        else:
-                            v *= 1.0 - x
-                    out[i_next, k] = y[k] + v
+                _dense_sample(out, i_next, t_eval[i_next], t, h, y, F)
                 i_next += 1
         t = t_new
         i_next, seg, status, n_f = _advance(
@@ -214,6 +223,24 @@ def _dop853_chunk(
     _driver.store_state(
         state, t, h_abs, i_next, seg, nfev, n_acc, n_rej, status, n_t, stops[-1]
     )
+    state[8] = t_old
+    state[9] = h_old
+    state[10] = dense
+
+
+def _dense_sample(out, i, t_sample, t, h, y, F):  # pragma: no cover - compiled
+    """``out[i] = y(t_sample)`` from the dense output ``F`` (7, n) of the step ``h``
+    from ``(t, y)`` (Hairer's DOP853 continuous extension, order 7)."""
+    x = (t_sample - t) / h
+    for k in range(y.shape[0]):
+        v = 0.0
+        for p in range(7):
+            v += F[6 - p, k]
+            if p % 2 == 0:
+                v *= x
+            else:
+                v *= 1.0 - x
+        out[i, k] = y[k] + v
 
 
 def _stages(K, first, last, t, h, y, ytmp, seg, data, A, C):  # pragma: no cover
@@ -246,6 +273,9 @@ def _dop853_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state)
     state[5] = 0.0
     state[6] = 0.0
     state[7] = 0.0
+    state[8] = 0.0
+    state[9] = 0.0
+    state[10] = 0.0
 
 
 def _rhs(t, y, seg, data, out):  # pragma: no cover - placeholder, replaced per compile
@@ -259,15 +289,21 @@ class Dop853Integrator(_driver.Integrator):
     :meth:`flexarm.simulation._driver.Integrator.run`.
     """
 
+    #: ``[t, h_abs, i_next, seg, nfev, n_accepted, n_rejected, status, t_old,
+    #: h_old, dense]`` (see ``_dop853_chunk``).
+    n_state = 11
+
     def _workspace(self, n: int) -> tuple[Any, ...]:
-        return dop853_coefficients()
+        # the coefficients, then the last step's dense output F (7, n) and its y
+        return (*dop853_coefficients(), np.zeros((7, n)), np.zeros(n))
 
 
 _NAMESPACE = globals()
 _COMPILED_NAMES = (
-    "_rms", "_initial_step", "_advance", "_stages", "_dop853_start", "_dop853_chunk",
+    "_rms", "_initial_step", "_advance", "_stages", "_dense_sample", "_dop853_start",
+    "_dop853_chunk",
 )  # fmt: skip
-_INLINE = ("_rms", "_initial_step", "_advance", "_stages")
+_INLINE = ("_rms", "_initial_step", "_advance", "_stages", "_dense_sample")
 
 
 def make_integrator(

@@ -340,16 +340,26 @@ def _radau_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state, 
 
 def _radau_chunk(
     state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps, y_limit,
-    data, J, LUr, pivr, LUc, pivc, Q, T, TI, c, E, P, mus,
+    data, J, LUr, pivr, LUc, pivc, Q, T, TI, c, E, P, mus, y_old,
 ):  # fmt: skip
     """Advance until samples ``< i_stop`` are filled or the run ends or fails.
 
     ``state`` (float64, 18) = [t, h_abs, i_next, seg, nfev, n_accepted, n_rejected,
-    status, h_old, err_old, jac_current, lu_valid, have_poly, njev, h_lu, nlu, -, -];
-    ``J``, ``LU*``, ``piv*`` and ``Q`` (n, 3, the last step's interpolant) persist
-    between chunks.
+    status, h_old, err_old, jac_current, lu_valid, have_poly, njev, h_lu, nlu,
+    t_step, h_step]; ``J``, ``LU*``, ``piv*``, ``Q`` (n, 3, the last step's
+    interpolant, from ``t_step`` over ``h_step`` about ``y_old`` (n); ``h_step`` 0
+    before the first step) persist between chunks. Samples before the current time
+    that are still empty (a new block of output times,
+    :meth:`~flexarm.simulation._driver.Integrator.run`) are filled first from that
+    interpolant.
     """
     n = y.shape[0]
+    if state[17] != 0.0:
+        i_next = int(state[2])
+        while i_next < t_eval.shape[0] and t_eval[i_next] < state[0]:
+            _radau_sample(out, i_next, t_eval[i_next], state[16], state[17], y_old, Q)
+            i_next += 1
+        state[2] = i_next
     t, h_abs, i_next, seg, nfev, n_acc, n_rej = _driver.resume(
         state, out, t_eval, i_stop, y
     )
@@ -362,6 +372,8 @@ def _radau_chunk(
     njev = int(state[13])
     h_lu = state[14]
     nlu = int(state[15])
+    t_step = state[16]
+    h_step = state[17]
     mu_r, mu_cr, mu_ci = mus[0], mus[1], mus[2]
     tol = max(10.0 * 2.220446049250313e-16 / rtol, min(0.03, math.sqrt(rtol)))
     n_t = t_eval.shape[0]
@@ -499,10 +511,12 @@ def _radau_chunk(
             for m in range(3):
                 Q[k, m] = Z[0, k] * P[0, m] + Z[1, k] * P[1, m] + Z[2, k] * P[2, m]
         have_poly = True
+        for k in range(n):
+            y_old[k] = y[k]
+        t_step = t
+        h_step = h
         while i_next < n_t and t_eval[i_next] < t_new:
-            x = (t_eval[i_next] - t) / h
-            for k in range(n):
-                out[i_next, k] = y[k] + x * (Q[k, 0] + x * (Q[k, 1] + x * Q[k, 2]))
+            _radau_sample(out, i_next, t_eval[i_next], t, h, y, Q)
             i_next += 1
         h_old = h
         err_old = error_norm
@@ -527,6 +541,16 @@ def _radau_chunk(
     state[13] = njev
     state[14] = h_lu
     state[15] = nlu
+    state[16] = t_step
+    state[17] = h_step
+
+
+def _radau_sample(out, i, t_sample, t, h, y, Q):  # pragma: no cover - compiled
+    """``out[i] = y(t_sample)`` from the collocation polynomial ``Q`` (n, 3) of the
+    step ``h`` from ``(t, y)``: ``y + Q [x, x^2, x^3]``, ``x = (t_sample - t) / h``."""
+    x = (t_sample - t) / h
+    for k in range(y.shape[0]):
+        out[i, k] = y[k] + x * (Q[k, 0] + x * (Q[k, 1] + x * Q[k, 2]))
 
 
 def _rhs(t, y, seg, data, out):  # pragma: no cover - placeholder, replaced per compile
@@ -561,7 +585,7 @@ class RadauIntegrator(_driver.Integrator):
         return (
             np.empty((n, n)), np.empty((n, n)), np.zeros(n, np.int64),
             np.empty((n, n), np.complex128), np.zeros(n, np.int64), np.zeros((n, 3)),
-            co.T, co.TI, co.c, co.E, co.P, mus,
+            co.T, co.TI, co.c, co.E, co.P, mus, np.zeros(n),
         )  # fmt: skip
 
     def _start_args(self, workspace: tuple[Any, ...]) -> tuple[Any, ...]:
@@ -575,11 +599,13 @@ class RadauIntegrator(_driver.Integrator):
 _NAMESPACE = globals()
 _COMPILED_NAMES = (
     "_rms", "_initial_step", "_advance", "_lu_factor", "_lu_solve", "_fd_jacobian",
-    "_factor_systems", "_newton", "_newton_start", "_predict_factor", "_radau_start",
-    "_radau_chunk",
+    "_factor_systems", "_newton", "_newton_start", "_predict_factor", "_radau_sample",
+    "_radau_start", "_radau_chunk",
 )  # fmt: skip
 # inlined into their callers (see compile_around; measured ~22 s -> ~16 s for the arm)
-_INLINE = ("_newton", "_fd_jacobian", "_initial_step", "_rms", "_advance")
+_INLINE = (
+    "_newton", "_fd_jacobian", "_initial_step", "_rms", "_advance", "_radau_sample",
+)  # fmt: skip
 
 
 def make_radau(
