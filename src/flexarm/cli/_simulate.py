@@ -74,10 +74,16 @@ def run(args: argparse.Namespace) -> int:
         Solution,
         parse_torque_spec,
         simulate,
+        simulate_to_csv,
     )
+    from flexarm.simulation.limits import check_output_size
+    from flexarm.simulation.solution import column_count
 
     fs = DEFAULT_SAMPLE_RATE if args.sample_rate is None else args.sample_rate
-    v.sample_count("--sample-rate", args.duration, fs)
+    # streamed to --out (without --plot, which needs every sample in memory)
+    stream = bool(args.out) and not args.plot
+    if not stream:
+        v.sample_count("--sample-rate", args.duration, fs)
     rtol = DEFAULT_RTOL if args.rtol is None else args.rtol
     atol = DEFAULT_ATOL if args.atol is None else args.atol
     arm = _args.load_arm(args)
@@ -87,23 +93,34 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else None
     _args.check_output_dirs(("--out", out), ("--plot", args.plot))  # before the run
     servo = args.shafts == "servo"  # --torque is then added to the loop's torque
+    options = {
+        "torque": None if servo else torque,
+        "feedforward": torque if servo else None,
+        "shafts": args.shafts,
+        "kp": kp,
+        "kd": kd,
+        "sample_rate": fs,
+        "rtol": rtol,
+        "atol": atol,
+        "method": args.method,
+        "scenario": args.scenario,
+        "progress": True,
+    }
+    check_output_size(
+        model.n_q, model.n_links,
+        column_count(model.n_links, model.n_q, args.shafts == "held"), args.duration,
+        fs,
+        out=out, in_memory=not stream, rate_name="--sample-rate", out_name="--out",
+        stream_hint="give `--out FILE.csv` (without `--plot`) to stream them to a file",
+    )  # fmt: skip
+    if stream and out is not None:
+        run = simulate_to_csv(model, args.duration, out, **options)
+        print(run.summary())
+        print(f"wrote {out} and {out.with_name(out.stem + '.meta.json')}")
+        sys.stdout.flush()
+        return 0
     try:
-        sol = simulate(
-            model,
-            args.duration,
-            torque=None if servo else torque,
-            feedforward=torque if servo else None,
-            shafts=args.shafts,
-            kp=kp,
-            kd=kd,
-            sample_rate=fs,
-            rtol=rtol,
-            atol=atol,
-            method=args.method,
-            scenario=args.scenario,
-            progress=True,
-            out=out,
-        )
+        sol = simulate(model, args.duration, out=out, **options)
     except SimulationError as err:
         part = err.partial
         if args.plot and isinstance(part, Solution) and part.t.size > 1:

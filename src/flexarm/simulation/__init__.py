@@ -16,11 +16,14 @@ from flexarm.simulation.inputs import (
 )
 from flexarm.simulation.run import (
     DEFAULT_ATOL,
+    DEFAULT_BLOCK_SAMPLES,
     DEFAULT_RTOL,
     DEFAULT_SAMPLE_RATE,
     METHODS,
+    StreamedRun,
     choose_method,
     simulate,
+    simulate_to_csv,
 )
 from flexarm.simulation.scenarios import (
     SCENARIOS,
@@ -31,12 +34,14 @@ from flexarm.simulation.solution import Solution, contract_columns, metadata_pat
 
 __all__ = [
     "DEFAULT_ATOL",
+    "DEFAULT_BLOCK_SAMPLES",
     "DEFAULT_RTOL",
     "DEFAULT_SAMPLE_RATE",
     "METHODS",
     "SCENARIOS",
     "Solution",
     "StateFeedback",
+    "StreamedRun",
     "TorqueFunction",
     "TorqueTable",
     "as_torque",
@@ -49,6 +54,7 @@ __all__ = [
     "parse_torque_spec",
     "read_torque_table",
     "simulate",
+    "simulate_to_csv",
     "static_tip_deflection_state",
     "step_torque",
     "zero_torque",

@@ -38,6 +38,7 @@ STATUS_MESSAGES = {
     -3: "the maximum number of steps was exceeded",
     -4: "a state component exceeded the divergence limit (the solution diverged)",
     -5: "the wall-clock time budget was exhausted",
+    -6: "the output could not be written (the disk is full)",
 }
 
 

@@ -363,9 +363,7 @@ class Integrator:
             An argument out of range.
         """
         grid = t_eval if isinstance(t_eval, SampleGrid) else None
-        probe = (
-            np.array([grid.first(), grid.last()]) if grid is not None else t_eval
-        )
+        probe = np.array([grid.first(), grid.last()]) if grid is not None else t_eval
         run = prepare_run(probe, y0, t_span, stops, rtol, atol, max_step, first_step)
         if grid is None:
             grid = SampleGrid(run.t_eval)
@@ -407,8 +405,20 @@ class Integrator:
             stops_here = [int(b) - i0 for b in bounds if i0 < b < i1] + [i1 - i0]
             for i_stop in stops_here:
                 self._advance_to(
-                    state, y, f, te, out, i_stop, run, steps, wall, y_limit, data, ws,
-                    t_start, quantum,
+                    state,
+                    y,
+                    f,
+                    te,
+                    out,
+                    i_stop,
+                    run,
+                    steps,
+                    wall,
+                    y_limit,
+                    data,
+                    ws,
+                    t_start,
+                    quantum,
                 )
                 if callback is not None:
                     callback(float(state[0]))

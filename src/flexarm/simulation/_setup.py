@@ -18,7 +18,7 @@ import numpy as np
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm._validate import finite_vector, positive, sample_count
 from flexarm.exceptions import ParameterError
-from flexarm.simulation._base import check_budget
+from flexarm.simulation._base import SampleGrid, check_budget
 from flexarm.simulation._drives import Drive, held_flags, resolve_drive
 from flexarm.simulation._reference import reference_at
 from flexarm.simulation.inputs import TorqueFunction, TorqueTable, as_torque
@@ -58,8 +58,8 @@ class RunPlan:
 
     Attributes
     ----------
-    t_eval : ndarray, shape (n_t,)
-        Output times [s] in [0, duration].
+    grid : SampleGrid
+        Output times [s] in [0, duration] (:attr:`t_eval` as one array).
     duration : float
         End time [s].
     held, free : tuple of bool (n,), ndarray of bool (n_q,)
@@ -86,7 +86,7 @@ class RunPlan:
         How the shafts are driven (:mod:`flexarm.simulation._drives`).
     """
 
-    t_eval: FloatArray
+    grid: SampleGrid
     duration: float
     held: tuple[bool, ...]
     free: np.ndarray
@@ -101,6 +101,11 @@ class RunPlan:
     max_wall_time: float
     drive: Drive
 
+    @property
+    def t_eval(self) -> FloatArray:
+        """All output times [s], shape (n_t,)."""
+        return self.grid.block(0, self.grid.size)
+
 
 def _initial(name: str, value: ArrayLike | None, n_q: int) -> FloatArray:
     if value is None:
@@ -112,6 +117,24 @@ def output_times(
     duration: object, sample_rate: object, t_eval: ArrayLike | None
 ) -> FloatArray:
     """Output times [s]: ``t_eval`` checked, or ``sample_rate`` samples per second."""
+    grid = output_grid(duration, sample_rate, t_eval)
+    return grid.block(0, grid.size)
+
+
+def output_grid(
+    duration: object,
+    sample_rate: object,
+    t_eval: ArrayLike | None,
+    *,
+    in_memory: bool = True,
+) -> SampleGrid:
+    """The output times of :func:`output_times`, as a :class:`SampleGrid`.
+
+    ``in_memory``: the samples will be held (at most
+    :data:`~flexarm._validate.MAX_SAMPLES`); a streamed run generates its times a
+    block at a time and has no such bound (its disk is checked by
+    :func:`flexarm.simulation.limits.check_output_size`).
+    """
     T = positive("duration", duration)  # [s]
     if t_eval is not None:
         te = np.array(t_eval, dtype=float).reshape(-1)
@@ -119,14 +142,15 @@ def output_times(
             raise ParameterError("`t_eval` must be finite and strictly increasing")
         if te[0] < 0.0 or te[-1] > T * (1 + 1e-12):
             raise ParameterError(f"`t_eval` must lie in [0, duration = {T:g}] s")
-        return np.minimum(te, T)
+        return SampleGrid(np.minimum(te, T))
     fs = positive("sample_rate", sample_rate)  # [Hz]
-    sample_count("sample_rate", T, fs)  # refused before anything is allocated
+    if in_memory:
+        sample_count("sample_rate", T, fs)  # refused before anything is allocated
     n = math.floor(T * fs + 1e-9)
-    te = np.arange(n + 1) / fs
-    if te[-1] < T * (1 - 1e-12):
-        te = np.append(te, T)
-    return te
+    last = n / fs  # = (np.arange(n + 1) / fs)[-1]
+    return SampleGrid(
+        rate=fs, n_uniform=n + 1, end=T if last < T * (1 - 1e-12) else None
+    )
 
 
 def _initial_state(
@@ -174,15 +198,18 @@ def plan_run(
     max_steps: object = None,
     max_wall_time: object = None,
     drive: Drive | None = None,
+    in_memory: bool = True,
 ) -> RunPlan:
     """Check the arguments of :func:`flexarm.simulation.run` (same meaning).
+
+    ``in_memory``: see :func:`output_grid`.
 
     Raises
     ------
     ParameterError
         Any argument out of range, with a one-line message naming it.
     """
-    te = output_times(duration, sample_rate, t_eval)
+    grid = output_grid(duration, sample_rate, t_eval, in_memory=in_memory)
     kind = check_method(method)
     n = model.n_links
     if drive is None:
@@ -223,7 +250,7 @@ def plan_run(
         report = progress
     chunks = (100 if report is not None else 1) if n_chunks is None else int(n_chunks)
     return RunPlan(
-        t_eval=te,
+        grid=grid,
         duration=T,
         held=held,
         free=free,

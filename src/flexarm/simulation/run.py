@@ -15,9 +15,11 @@ optionally a wall-clock budget, so that a run-away input ends in a
 
 from __future__ import annotations
 
+import errno
 import math
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -42,20 +44,29 @@ from flexarm.simulation._setup import (
     plan_run,
 )
 from flexarm.simulation.inputs import TorqueTable
+from flexarm.simulation.limits import check_output_size
 from flexarm.simulation.method import METHODS, arm_integrator, choose_method
-from flexarm.simulation.solution import Solution
+from flexarm.simulation.solution import (
+    CsvWriter,
+    Solution,
+    column_count,
+    write_metadata,
+)
 
 __all__ = [
     "DEFAULT_ATOL",
+    "DEFAULT_BLOCK_SAMPLES",
     "DEFAULT_RTOL",
     "DEFAULT_SAMPLE_RATE",
     "METHODS",
     "STEP_BUDGET_BASE",
     "STEP_BUDGET_PER_SECOND",
+    "StreamedRun",
     "arm_integrator",
     "choose_method",
     "default_max_steps",
     "simulate",
+    "simulate_to_csv",
 ]
 
 #: Default relative and absolute tolerances of the local error per step.
@@ -63,6 +74,8 @@ DEFAULT_RTOL = 1e-8
 DEFAULT_ATOL = 1e-10
 #: Default output samples per second [Hz].
 DEFAULT_SAMPLE_RATE = 500.0
+#: Samples per block of a streamed run (:func:`simulate_to_csv`): a few MB.
+DEFAULT_BLOCK_SAMPLES = 20_000
 #: A run whose coordinates or rates exceed this (SI: rad, m, rad/s, m/s) has diverged.
 DIVERGENCE_LIMIT = 1e8
 
@@ -196,6 +209,318 @@ def simulate(
         The integration diverged, failed or exhausted its budget; ``err.partial``
         is the :class:`Solution` up to that point.
     """
+    plan = _plan(
+        model, duration, q0=q0, qd0=qd0, torque=torque, shafts=shafts,
+        theta_ref=theta_ref, kp=kp, kd=kd, feedforward=feedforward,
+        state_feedback=state_feedback, sample_rate=sample_rate, t_eval=t_eval,
+        scenario=scenario, progress=progress, n_chunks=n_chunks, method=method,
+        max_steps=max_steps, max_wall_time=max_wall_time, in_memory=True,
+    )  # fmt: skip
+    _check_size(model, plan, sample_rate, t_eval, out, in_memory=True)
+    T = plan.duration
+    try:
+        kind = _resolve_method(model, plan, rtol)
+        t_wall = time.perf_counter()
+        res, used = _run(model, plan, kind, rtol, atol, max_step)
+    finally:
+        if plan.bar is not None:
+            plan.bar.close()
+    sol = _solution(model, plan, res, used, rtol, atol, time.perf_counter() - t_wall)
+    if out is not None:
+        try:
+            sol.to_csv(out)
+        except OSError as err:
+            if err.errno not in _DISK_FULL:
+                raise
+            raise SimulationError(
+                f"could not write {out}: {err.strerror or err}; the "
+                f"{_rows_in(out)} samples written before are kept (the whole run is "
+                "in err.partial)",
+                partial=sol,
+            ) from err
+    if not sol.success and raise_on_failure:
+        raise SimulationError(
+            f"simulation failed at t = {res.t_reached:.6g} s of {T:g} s: {res.message}"
+            + (
+                f"; the {sol.t.size} samples up to then were written to {out}"
+                if out
+                else ""
+            ),
+            partial=sol,
+        )
+    return sol
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class StreamedRun:
+    """What :func:`simulate_to_csv` wrote: the outcome, not the samples.
+
+    Attributes
+    ----------
+    path : Path
+        The CSV file (its sidecar: :func:`~flexarm.simulation.metadata_path`).
+    n_samples : int
+        Rows written.
+    t_end : float or None
+        Time of the last row [s]; None without rows.
+    status, message : int, str
+        As :attr:`Solution.status`, :attr:`Solution.message`.
+    method : str
+        The integrator that ran (:attr:`Solution.method`).
+    nfev, n_steps, n_rejected : int
+        Right-hand-side evaluations, accepted and rejected steps.
+    wall_time : float
+        Wall-clock time of the integration and the writing [s].
+    tip_max : float
+        Largest ``|y_n(l_n)|`` over the rows [m] (nan without rows).
+    energy_first, energy_last : float
+        Total energy ``T + V`` of the first and last rows [J].
+    metadata : dict
+        The sidecar's content.
+    """
+
+    path: Path
+    n_samples: int
+    t_end: float | None
+    status: int
+    message: str
+    method: str
+    nfev: int
+    n_steps: int
+    n_rejected: int
+    wall_time: float
+    tip_max: float
+    energy_first: float
+    energy_last: float
+    metadata: dict[str, Any] = field(repr=False)
+    _summary: str = field(default="", repr=False)
+
+    @property
+    def success(self) -> bool:
+        """True if the whole time span was integrated and written."""
+        return self.status == 1
+
+    def summary(self) -> str:
+        """The lines :meth:`Solution.summary` prints for the same run."""
+        return self._summary
+
+
+class _CsvSink:
+    """Writes each block of a run as CSV rows (``on_block`` of the integrator)."""
+
+    def __init__(self, model: Any, plan: RunPlan, path: Path, rtol: float, atol: float):
+        self.model, self.plan, self.rtol, self.atol = model, plan, rtol, atol
+        self.writer = CsvWriter(path)
+        self.n = 0
+        self.t_end: float | None = None
+        self.tip_max = math.nan
+        self.e_first = math.nan
+        self.e_last = math.nan
+        self.used = ""
+        self.headed = False
+
+    def __call__(self, t: FloatArray, y: FloatArray) -> None:
+        res = IntegrationResult(
+            t=t, y=y, status=0, message="", t_reached=0.0, y_reached=self.plan.y0,
+            nfev=0, n_accepted=0, n_rejected=0,
+        )  # fmt: skip
+        sol = _solution(self.model, self.plan, res, self.used, self.rtol, self.atol, 0)
+        cols = sol.columns()
+        if not self.headed:
+            self.writer.header(list(cols))
+            self.headed = True
+        if not t.size:
+            return
+        try:
+            self.writer.write(cols)
+        except OSError:
+            self._count(cols, t, self.writer.rows - self.n)  # the rows that made it
+            raise
+        self._count(cols, t, t.size)
+
+    def _count(self, cols: dict[str, Any], t: FloatArray, k: int) -> None:
+        """Account for the first ``k`` rows of a block as written."""
+        if k <= 0:
+            return
+        e = cols["energy"][0][:k]
+        tip = float(np.max(np.abs(cols["tip_deflection"][0][:k])))
+        self.tip_max = tip if self.n == 0 else max(self.tip_max, tip)
+        if self.n == 0:
+            self.e_first = float(e[0])
+        self.e_last = float(e[-1])
+        self.n += k
+        self.t_end = float(t[k - 1])
+
+
+def simulate_to_csv(
+    model: Any,
+    duration: float,
+    out: str | Path,
+    *,
+    block_samples: int = DEFAULT_BLOCK_SAMPLES,
+    raise_on_failure: bool = True,
+    **options: Any,
+) -> StreamedRun:
+    """:func:`simulate`, with the samples streamed to a CSV file in blocks.
+
+    The memory stays flat however long the run: the output times are generated,
+    integrated and written ``block_samples`` at a time (the integrator carries its
+    state, step size and last dense output from block to block), so the file and
+    its sidecar are byte for byte those of ``simulate(..., out=out)`` (test). There
+    is no :data:`~flexarm._validate.MAX_SAMPLES` bound; a run whose CSV would not
+    fit on ``out``'s disk is refused before it starts
+    (:func:`~flexarm.simulation.limits.check_output_size`). A Python callable
+    torque runs in SciPy in memory and is written in blocks afterwards.
+
+    Parameters
+    ----------
+    model, duration
+        As :func:`simulate`.
+    out : str or Path
+        The CSV file (and its sidecar ``.meta.json``), written as the run goes; also
+        partially, on failure.
+    block_samples : int
+        Samples per block (>= 1).
+    raise_on_failure : bool
+        Raise :class:`SimulationError` on a failed run (default) instead of
+        returning the :class:`StreamedRun` with ``success`` False.
+    **options
+        Every other keyword of :func:`simulate` (``q0``, ``shafts``, ``torque``,
+        ``sample_rate``, ``rtol``, ``method``, ...).
+
+    Returns
+    -------
+    StreamedRun
+
+    Raises
+    ------
+    ParameterError
+        Bad arguments, or more samples than the disk can take.
+    SimulationError
+        The run failed (``err.partial`` is the :class:`StreamedRun`), or the disk
+        filled up while writing: the rows written in full are kept (the file is cut
+        after the last whole row) and the sidecar says so if it fits.
+    """
+    if "out" in options:
+        raise ParameterError("give the CSV file as `out` once (the third argument)")
+    rtol = options.pop("rtol", DEFAULT_RTOL)
+    atol = options.pop("atol", DEFAULT_ATOL)
+    max_step = options.pop("max_step", math.inf)
+    sample_rate = options.pop("sample_rate", DEFAULT_SAMPLE_RATE)
+    t_eval = options.pop("t_eval", None)
+    size = int(block_samples)
+    if size < 1:
+        raise ParameterError(f"`block_samples` must be >= 1; got {block_samples!r}")
+    keys = ("torque", "theta_ref", "kp", "kd", "feedforward", "state_feedback")
+    plan = _plan(
+        model, duration, shafts=options.pop("shafts", "free"),
+        **{k: options.pop(k, None) for k in keys},
+        sample_rate=sample_rate, t_eval=t_eval,
+        q0=options.pop("q0", None), qd0=options.pop("qd0", None),
+        scenario=options.pop("scenario", None),
+        progress=options.pop("progress", False),
+        n_chunks=options.pop("n_chunks", None), method=options.pop("method", "auto"),
+        max_steps=options.pop("max_steps", None),
+        max_wall_time=options.pop("max_wall_time", None), in_memory=False,
+    )  # fmt: skip
+    if options:
+        raise ParameterError(
+            f"simulate_to_csv() got unexpected keyword(s): {', '.join(options)}"
+        )
+    path = Path(out)
+    _check_size(model, plan, sample_rate, t_eval, path, in_memory=False)
+    T = plan.duration
+    t_wall = time.perf_counter()
+    sink = _CsvSink(model, plan, path, rtol, atol)
+    full: OSError | None = None
+    try:
+        kind = _resolve_method(model, plan, rtol)
+        sink.used = (
+            f"{kind}-numba"
+            if isinstance(plan.torque, TorqueTable)
+            else (f"scipy-{'Radau' if kind == 'radau' else 'DOP853'}")
+        )
+        res, used = _run(model, plan, kind, rtol, atol, max_step, size, sink)
+    except OSError as err:
+        if err.errno not in _DISK_FULL:
+            raise
+        full = err
+        res = IntegrationResult(
+            t=np.zeros(0), y=np.zeros((0, plan.y0.size)), status=-6,
+            message=f"the disk filled up writing {path} ({err.strerror or err})",
+            t_reached=sink.t_end or 0.0, y_reached=plan.y0, nfev=0, n_accepted=0,
+            n_rejected=0,
+        )  # fmt: skip
+        used = sink.used
+    finally:
+        sink.writer.close()
+        if plan.bar is not None:
+            plan.bar.close()
+    wall = time.perf_counter() - t_wall
+    head = _solution(model, plan, res, used, rtol, atol, wall)
+    meta = head.metadata()
+    meta["t_end"] = sink.t_end
+    if full is not None:
+        meta["success"] = False
+    try:
+        write_metadata(path, meta)
+    except OSError:
+        if full is None:
+            raise
+    extremes = None if not sink.n else (sink.tip_max, sink.e_first, sink.e_last)
+    run = StreamedRun(
+        path=path, n_samples=sink.n, t_end=sink.t_end, status=res.status,
+        message=res.message, method=used, nfev=res.nfev, n_steps=res.n_accepted,
+        n_rejected=res.n_rejected, wall_time=wall, tip_max=sink.tip_max,
+        energy_first=sink.e_first, energy_last=sink.e_last, metadata=meta,
+        _summary=head.summary_of(sink.n, sink.t_end or 0.0, extremes),
+    )  # fmt: skip
+    if full is not None:
+        last = f" up to t = {sink.t_end:.6g} s" if sink.t_end is not None else ""
+        raise SimulationError(
+            f"the disk filled up writing {path} ({full.strerror or full}): the "
+            f"{sink.writer.rows} samples{last} written in full are kept",
+            partial=run,
+        ) from full
+    if not run.success and raise_on_failure:
+        raise SimulationError(
+            f"simulation failed at t = {res.t_reached:.6g} s of {T:g} s: {res.message}"
+            f"; the {sink.n} samples up to then were written to {path}",
+            partial=run,
+        )
+    return run
+
+
+#: ``errno`` values of a write to a full disk (or quota, or file-size limit).
+_DISK_FULL = (errno.ENOSPC, errno.EDQUOT, errno.EFBIG)
+
+
+def _rows_in(path: str | Path) -> int:
+    """Data rows of a CSV file (lines after the header)."""
+    lines = 0
+    try:
+        with open(path, "rb") as fh:
+            while chunk := fh.read(1 << 20):
+                lines += chunk.count(b"\n")
+    except OSError:
+        return 0
+    return max(lines - 1, 0)
+
+
+def _plan(
+    model: Any,
+    duration: float,
+    *,
+    torque: object,
+    shafts: str | Sequence[bool],
+    theta_ref: object,
+    kp: ArrayLike | None,
+    kd: ArrayLike | None,
+    feedforward: object,
+    state_feedback: object,
+    **options: Any,
+) -> RunPlan:
+    """The checked :class:`RunPlan` of :func:`simulate`'s arguments (same meaning)."""
     from flexarm.dynamics.model import ArmModel
 
     if not isinstance(model, ArmModel):
@@ -213,34 +538,28 @@ def simulate(
         torque = feedforward
     elif feedforward is not None:
         raise ParameterError("`feedforward` is for shafts='servo' only (see `torque`)")
-    plan = plan_run(
-        model, duration, q0=q0, qd0=qd0, torque=torque, shafts=shafts,
-        sample_rate=sample_rate, t_eval=t_eval, scenario=scenario, progress=progress,
-        n_chunks=n_chunks, method=method, max_steps=max_steps,
-        max_wall_time=max_wall_time, drive=drive,
+    return plan_run(
+        model, duration, torque=torque, shafts=shafts, drive=drive, **options
+    )
+
+
+def _check_size(
+    model: Any,
+    plan: RunPlan,
+    sample_rate: float,
+    t_eval: ArrayLike | None,
+    out: str | Path | None,
+    *,
+    in_memory: bool,
+) -> None:
+    """Refuse more samples than memory (``in_memory``) or ``out``'s disk can take."""
+    width = column_count(model.n_links, model.n_q, any(plan.held))
+    check_output_size(
+        model.n_q, model.n_links, width, plan.duration,
+        None if t_eval is not None else float(sample_rate),
+        n_samples=plan.grid.size if t_eval is not None else None, out=out,
+        in_memory=in_memory,
     )  # fmt: skip
-    T = plan.duration
-    try:
-        kind = _resolve_method(model, plan, rtol)
-        t_wall = time.perf_counter()
-        res, used = _run(model, plan, kind, rtol, atol, max_step)
-    finally:
-        if plan.bar is not None:
-            plan.bar.close()
-    sol = _solution(model, plan, res, used, rtol, atol, time.perf_counter() - t_wall)
-    if out is not None:
-        sol.to_csv(out)
-    if not sol.success and raise_on_failure:
-        raise SimulationError(
-            f"simulation failed at t = {res.t_reached:.6g} s of {T:g} s: {res.message}"
-            + (
-                f"; the {sol.t.size} samples up to then were written to {out}"
-                if out
-                else ""
-            ),
-            partial=sol,
-        )
-    return sol
 
 
 def _resolve_method(model: Any, plan: RunPlan, rtol: float) -> str:
@@ -268,8 +587,15 @@ def _run(
     rtol: float,
     atol: float,
     max_step: float,
+    block_size: int | None = None,
+    on_block: Callable[[FloatArray, FloatArray], None] | None = None,
 ) -> tuple[IntegrationResult, str]:
-    """Integrate the plan with the compiled ``kind`` or, for a callable, SciPy."""
+    """Integrate the plan with the compiled ``kind`` or, for a callable, SciPy.
+
+    ``block_size``, ``on_block``: the samples go to ``on_block(t, y)`` a block at a
+    time (:meth:`~flexarm.simulation._driver.Integrator.run`); SciPy's run hands
+    them over in blocks after integrating all of them.
+    """
     T = plan.duration
     max_steps, max_wall_time = plan.max_steps, plan.max_wall_time
     wall = None if math.isinf(max_wall_time) else max_wall_time
@@ -285,10 +611,10 @@ def _run(
             data = (*data, drive.servo, kp, kd, ref, gain, state)
         integrator = arm_integrator(kind, model.kernels, driven=drive.driven)
         res = integrator.run(
-            plan.t_eval, plan.y0, data=data, t_span=(0.0, T), stops=stops, rtol=rtol,
+            plan.grid, plan.y0, data=data, t_span=(0.0, T), stops=stops, rtol=rtol,
             atol=atol, max_step=max_step, n_chunks=plan.n_chunks,
             y_limit=DIVERGENCE_LIMIT, callback=plan.report, max_steps=max_steps,
-            max_wall_time=wall,
+            max_wall_time=wall, block_size=block_size, on_block=on_block,
         )  # fmt: skip
         return res, f"{kind}-numba"
     res = run_scipy(
@@ -297,6 +623,11 @@ def _run(
         max_wall_time=max_wall_time, report=plan.report,
         drive=drive if drive.driven else None,
     )  # fmt: skip
+    if on_block is not None:
+        step = block_size or max(res.t.size, 1)
+        for i0 in range(0, max(res.t.size, 1), step):
+            on_block(res.t[i0 : i0 + step], res.y[i0 : i0 + step])
+        res = replace(res, t=res.t[:0], y=res.y[:0])
     return res, f"scipy-{'Radau' if kind == 'radau' else 'DOP853'}"
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from dataclasses import dataclass, field
@@ -17,7 +18,18 @@ from flexarm._typing import FloatArray
 if TYPE_CHECKING:
     from flexarm.dynamics.model import ArmModel
 
-__all__ = ["Solution", "contract_columns", "metadata_path", "write_csv"]
+__all__ = [
+    "CSV_ROWS_PER_WRITE",
+    "CsvWriter",
+    "Solution",
+    "column_count",
+    "contract_columns",
+    "metadata_path",
+    "write_csv",
+]
+
+#: Rows formatted and written at a time (bounds the memory of writing a CSV).
+CSV_ROWS_PER_WRITE = 20_000
 
 
 def contract_columns(n_links: int) -> tuple[str, ...]:
@@ -37,10 +49,95 @@ def contract_columns(n_links: int) -> tuple[str, ...]:
     )
 
 
+def column_count(n_links: int, n_q: int, held: bool) -> int:
+    """How many columns :meth:`Solution.columns` has (the CSV's width).
+
+    The contract (:func:`contract_columns`), ``kinetic_energy``,
+    ``potential_energy``, ``beta_1``, ``y_i_tip`` (n), the modal coordinates
+    (``n_q - n``), the rates (``n_q``), ``u_i`` (n) and, if a shaft is ``held``,
+    ``hold_torque_i`` (n).
+    """
+    n = n_links
+    return len(contract_columns(n)) + 3 + n + (n_q - n) + n_q + n + (n if held else 0)
+
+
 def metadata_path(csv_path: str | Path) -> Path:
     """The sidecar of a CSV file: ``run.csv`` -> ``run.meta.json``."""
     p = Path(csv_path)
     return p.with_name(p.stem + ".meta.json")
+
+
+def _open_raw(path: Path) -> Any:
+    """The unbuffered binary file a :class:`CsvWriter` writes (replaced in tests)."""
+    return open(path, "wb", buffering=0)
+
+
+class CsvWriter:
+    """A CSV file written a block of rows at a time, cut at a whole row on failure.
+
+    The text is that of :func:`write_csv`: a header row of the names, then one row
+    per sample (``%.10g``, ``\\r\\n``). When a write fails (a full disk, ``OSError``
+    ``ENOSPC``), the file is truncated after the last row written in full, so it
+    stays a valid CSV of the samples before; the error is raised again.
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file (created or replaced).
+
+    Attributes
+    ----------
+    rows : int
+        Rows written in full (without the header).
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.rows = 0
+        self._fh = _open_raw(self.path)
+        self._size = 0  # bytes written in full rows
+
+    def header(self, names: list[str]) -> None:
+        """Write the header row."""
+        buf = io.StringIO(newline="")
+        csv.writer(buf).writerow(names)
+        self._write(buf.getvalue().encode(), 0)
+
+    def write(self, columns: dict[str, tuple[FloatArray, str, str]]) -> None:
+        """Append the rows of ``columns`` (name -> (values (k,), unit, description))."""
+        table = np.column_stack([c for c, _, _ in columns.values()])
+        if not table.shape[0]:
+            return
+        row_format = ",".join(["%.10g"] * table.shape[1])  # = f"{x:.10g}"
+        for i0 in range(0, table.shape[0], CSV_ROWS_PER_WRITE):
+            block = table[i0 : i0 + CSV_ROWS_PER_WRITE].tolist()
+            text = "".join(row_format % tuple(r) + "\r\n" for r in block)
+            self._write(text.encode(), len(block))
+
+    def _write(self, data: bytes, rows: int) -> None:
+        view = memoryview(data)
+        done = 0
+        try:
+            while done < len(data):
+                k = self._fh.write(view[done:])
+                done += len(data) - done if k is None else k
+        except OSError:
+            # keep the rows written in full: cut after the last complete one
+            whole = data.rfind(b"\n", 0, done) + 1
+            self._size += whole
+            self.rows += data.count(b"\n", 0, whole) if rows else 0
+            try:
+                self._fh.truncate(self._size)
+            finally:
+                self.close()
+            raise
+        self._size += len(data)
+        self.rows += rows
+
+    def close(self) -> None:
+        """Close the file (again: no-op)."""
+        if not self._fh.closed:
+            self._fh.close()
 
 
 def write_csv(
@@ -51,19 +148,33 @@ def write_csv(
     """Write ``columns`` (name -> (values (n_t,), unit, description)) as CSV.
 
     A header row of the names, then one row per sample (``%.10g``, ``\\r\\n``), none
-    when the columns are empty; with ``metadata``, also :func:`metadata_path`
-    ``(path)``: ``metadata`` as indented JSON. Returns the CSV path.
+    when the columns are empty (:class:`CsvWriter`, a block of rows at a time);
+    with ``metadata``, also :func:`metadata_path` ``(path)``: ``metadata`` as
+    indented JSON. Returns the CSV path.
+
+    Raises
+    ------
+    OSError
+        The file cannot be written (``ENOSPC``: the disk is full; the CSV then holds
+        the rows written in full, see :class:`CsvWriter`).
     """
     p = Path(path)
-    with p.open("w", newline="") as fh:
-        csv.writer(fh).writerow(list(columns))
-        table = np.column_stack([c for c, _, _ in columns.values()])
-        if table.shape[0]:
-            row_format = ",".join(["%.10g"] * table.shape[1])  # = f"{x:.10g}"
-            fh.writelines(row_format % tuple(r) + "\r\n" for r in table.tolist())
+    writer = CsvWriter(p)
+    try:
+        writer.header(list(columns))
+        writer.write(columns)
+    finally:
+        writer.close()
     if metadata is not None:
-        metadata_path(p).write_text(json.dumps(metadata, indent=2) + "\n")
+        write_metadata(p, metadata)
     return p
+
+
+def write_metadata(csv_path: str | Path, metadata: dict[str, Any]) -> Path:
+    """Write the sidecar :func:`metadata_path` ``(csv_path)``: indented JSON."""
+    side = metadata_path(csv_path)
+    side.write_text(json.dumps(metadata, indent=2) + "\n")
+    return side
 
 
 def _shafts_label(held: tuple[bool, ...], free: np.ndarray) -> str:
@@ -413,10 +524,21 @@ class Solution:
 
     def summary(self) -> str:
         """A few lines for a terminal: shafts, damping, input, outcome."""
+        if not self.t.size:
+            return self.summary_of(0, 0.0, None)
+        e = self.energy
+        tip = float(np.max(np.abs(self.tip_deflection)))
+        return self.summary_of(self.t.size, float(self.t[-1]), (tip, e[0], e[-1]))
+
+    def summary_of(
+        self, n_samples: int, t_end: float, extremes: tuple[float, float, float] | None
+    ) -> str:
+        """:meth:`summary` of a run of ``n_samples`` samples to ``t_end`` [s] whose
+        settings and counts are this one's; ``extremes`` = (max |tip deflection| [m],
+        first and last energy [J]), None without samples (a streamed run's summary)."""
         sig = ", ".join(
             "inf" if math.isinf(s) else f"{s:g}" for s in self.model.joint_stiffness
         )
-        t_end = float(self.t[-1]) if self.t.size else 0.0
         lines = [
             f"arm {self.model.arm.name}: {self.n_links} links, modes "
             f"{list(self.model.modes_per_link)}, sigma = [{sig}] N m/rad",
@@ -425,15 +547,14 @@ class Solution:
             f"initial state: {self.scenario}; kinematics: {self.model.kinematics}",
             f"integrator: {self.method}, rtol {self.rtol:g}, atol {self.atol:g}; "
             f"{self.n_steps} steps, {self.nfev} evaluations, {self.wall_time:.3f} s",
-            f"{'ok' if self.success else 'FAILED'}: {self.message}; {self.t.size} "
+            f"{'ok' if self.success else 'FAILED'}: {self.message}; {n_samples} "
             f"samples to t = {t_end:g} s",
         ]
-        if self.t.size:
-            e = self.energy
+        if extremes is not None:
+            tip, e0, e1 = extremes
             lines.append(
-                "tip deflection max |y_n(l_n)| = "
-                f"{np.max(np.abs(self.tip_deflection)):.4g} m; "
-                f"energy {e[0]:.6g} -> {e[-1]:.6g} J"
+                f"tip deflection max |y_n(l_n)| = {tip:.4g} m; "
+                f"energy {e0:.6g} -> {e1:.6g} J"
             )
         return "\n".join(lines)
 
