@@ -55,6 +55,9 @@ EXPECTED: dict[str, tuple[str, str | None]] = {
     "dominant_frequencies": ("function", "flexarm.analysis.spectrum"),
     # simulation
     "simulate": ("function", "flexarm.simulation.run"),
+    "simulate_to_csv": ("function", "flexarm.simulation.run"),
+    "simulate_many": ("function", "flexarm.simulation.batch"),
+    "SimulationCase": ("class", "flexarm.simulation.batch"),
     "Solution": ("class", "flexarm.simulation.solution"),
     "paper_initial_state": ("function", "flexarm.simulation.scenarios"),
     "static_tip_deflection_state": ("function", "flexarm.simulation.scenarios"),

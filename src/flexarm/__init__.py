@@ -55,6 +55,9 @@ _LAZY = {
     "dominant_frequencies": "flexarm.analysis.spectrum",
     # simulation
     "simulate": "flexarm.simulation.run",
+    "simulate_to_csv": "flexarm.simulation.run",
+    "simulate_many": "flexarm.simulation.batch",
+    "SimulationCase": "flexarm.simulation.batch",
     "Solution": "flexarm.simulation.solution",
     "paper_initial_state": "flexarm.simulation.scenarios",
     "static_tip_deflection_state": "flexarm.simulation.scenarios",

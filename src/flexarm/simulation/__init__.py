@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from flexarm.simulation._drives import StateFeedback
+from flexarm.simulation.batch import SimulationCase, simulate_many
 from flexarm.simulation.inputs import (
     TorqueFunction,
     TorqueTable,
@@ -39,6 +40,7 @@ __all__ = [
     "DEFAULT_SAMPLE_RATE",
     "METHODS",
     "SCENARIOS",
+    "SimulationCase",
     "Solution",
     "StateFeedback",
     "StreamedRun",
@@ -54,6 +56,7 @@ __all__ = [
     "parse_torque_spec",
     "read_torque_table",
     "simulate",
+    "simulate_many",
     "simulate_to_csv",
     "static_tip_deflection_state",
     "step_torque",

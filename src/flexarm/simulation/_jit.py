@@ -12,6 +12,10 @@ function itself, so a cached function that calls a jitted function of another mo
 would keep the old callee after that module is edited. Here every cached clone is
 named after a hash of the source files it depends on (:func:`jit_cached`,
 :func:`compile_around`), so an edit anywhere gives a new cache entry.
+
+Every function is compiled ``nogil=True``: a run releases the GIL while it
+integrates, so runs in threads proceed on all cores
+(:func:`flexarm.simulation.batch.simulate_many`).
 """
 
 from __future__ import annotations
@@ -67,7 +71,7 @@ def _fingerprint(func: Any, files: Sequence[str]) -> str:
 
 
 def jit_cached(func: Callable[..., Any], *, depends: Sequence[str] = ()) -> Any:
-    """``numba.njit(cache=True)`` that never reuses stale machine code.
+    """``numba.njit(cache=True, nogil=True)`` that never reuses stale machine code.
 
     The cache entry is named after a hash of ``func``'s source and of the files in
     ``depends``; an edit of any of them gives a new entry.
@@ -83,7 +87,7 @@ def jit_cached(func: Callable[..., Any], *, depends: Sequence[str] = ()) -> Any:
     -------
     numba dispatcher
     """
-    return numba.njit(cache=True)(
+    return numba.njit(cache=True, nogil=True)(
         clone(func, func.__globals__, _fingerprint(func, depends))
     )
 
@@ -146,5 +150,7 @@ def compile_around(
         suffix = f"{suffix}_{_fingerprint(rhs, files)}"
     for name, source in sources.items():
         how: Literal["always", "never"] = "always" if name in inline else "never"
-        glb[name] = numba.njit(cache=cache, inline=how)(clone(source, glb, suffix))
+        glb[name] = numba.njit(cache=cache, inline=how, nogil=True)(
+            clone(source, glb, suffix)
+        )
     return glb
