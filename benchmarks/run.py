@@ -2,13 +2,18 @@
 
 Usage::
 
-    python benchmarks/run.py            # (a) .. (e), a few minutes
+    python benchmarks/run.py            # (a) .. (e), memory, batch
     python benchmarks/run.py a b        # a subset
     python benchmarks/run.py --no-python-baseline   # skip the slow pure-Python RHS
+    python benchmarks/run.py memory --memory-durations=1e3,1e4   # goal 6 (minutes)
+    python benchmarks/run.py batch      # goal 7
 
 See ``benchmarks/bench_simulate.py`` (a-d) and ``benchmarks/bench_control.py`` (e,
-the compiled servo loop against a Python callback) for what each item measures; the
-figures of the last run are in ``docs/simulation.md``.
+the compiled servo loop against a Python callback), ``benchmarks/bench_memory.py``
+(memory: peak RSS of long streamed runs, issue 11 goal 6) and
+``benchmarks/bench_batch.py`` (batch: ``simulate_many`` against a loop of single
+runs, goal 7) for what each item measures; the figures of the last run are in
+``docs/simulation.md``.
 """
 
 from __future__ import annotations
@@ -20,14 +25,22 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+import bench_batch as bb
 import bench_control as bc
+import bench_memory as bm
 import bench_simulate as bs
 
 
 def main(argv: list[str]) -> int:
     """Run the items named in ``argv`` (default all); return 0."""
     python_baseline = "--no-python-baseline" not in argv
-    items = [a for a in argv if not a.startswith("--")] or ["a", "b", "c", "d", "e"]
+    items = [a for a in argv if not a.startswith("--")] or [
+        "a", "b", "c", "d", "e", "memory", "batch",
+    ]  # fmt: skip
+    durations = bm.DURATIONS
+    for a in argv:
+        if a.startswith("--memory-durations="):
+            durations = tuple(float(v) for v in a.split("=", 1)[1].split(","))
     import numba
     import numpy
     import scipy
@@ -43,6 +56,8 @@ def main(argv: list[str]) -> int:
         "c": bs.bench_c,
         "d": bs.bench_d,
         "e": bc.bench_e,
+        "memory": lambda: bm.bench_memory(durations),
+        "batch": bb.bench_batch,
     }
     for item in items:
         t0 = time.perf_counter()
