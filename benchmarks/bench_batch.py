@@ -10,8 +10,9 @@ Three ways to run it, after a warm-up (compiled integrators loaded):
 * a process pool (``concurrent.futures.ProcessPoolExecutor``, forked workers that
   inherit the loaded integrators; each returns the final state).
 
-Each is timed as the best of a few repeats; the batch results are checked equal to
-the single runs (bit for bit). Usage: ``python benchmarks/run.py batch``.
+Each is timed as the best of a few interleaved repeats; the batch results are
+checked equal to the single runs (bit for bit). The speed-up needs the cores free: the
+load average is printed beside it. Usage: ``python benchmarks/run.py batch``.
 """
 
 from __future__ import annotations
@@ -66,15 +67,6 @@ def _one(index: int) -> np.ndarray:  # a process-pool task
     return _final_state(simulate(_model(), COMMON["duration"], **kw, **case.keywords()))
 
 
-def _best(fn, repeats: int = 3) -> tuple[float, object]:
-    best, out = math.inf, None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
-
-
 def bench_batch(repeats: int = 3) -> list[str]:
     """Wall times of the three ways and the speed-ups over the loop."""
     model = _model()
@@ -90,28 +82,40 @@ def bench_batch(repeats: int = 3) -> list[str]:
     def loop():
         return [simulate(model, 10.0, **kw, **c.keywords()) for c in todo]
 
-    t_loop, singles = _best(loop, repeats)
-    t_many, batch = _best(lambda: simulate_many(model, todo, **COMMON), repeats)
+    def timed(fn):
+        t0 = time.perf_counter()
+        out = fn()
+        return time.perf_counter() - t0, out
+
+    ctx = multiprocessing.get_context("fork")
+    t_loop = t_many = t_proc = math.inf
+    with ProcessPoolExecutor(max_workers=cores, mp_context=ctx) as pool:
+        list(pool.map(_one, range(cores)))  # start the workers
+        # interleaved repeats: a change of the machine's load hits all three alike
+        for _ in range(repeats):
+            dt, singles = timed(loop)
+            t_loop = min(t_loop, dt)
+            dt, batch = timed(lambda: simulate_many(model, todo, **COMMON))
+            t_many = min(t_many, dt)
+            dt, finals = timed(lambda: list(pool.map(_one, range(N_CASES))))
+            t_proc = min(t_proc, dt)
     same = all(
         np.array_equal(a.q, b.q) and np.array_equal(a.qd, b.qd) and a.nfev == b.nfev
         for a, b in zip(singles, batch, strict=True)
     )
+    same_p = all(
+        np.array_equal(f, _final_state(s)) for f, s in zip(finals, singles, strict=True)
+    )
     nfev = sum(s.nfev for s in singles)
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
     lines.append(
         f"  loop of single simulate calls : {t_loop:6.3f} s ({nfev} evaluations, "
-        f"{singles[0].method})"
+        f"{singles[0].method}; load average {load:.1f})"
     )
     lines.append(
         f"  simulate_many (threads)       : {t_many:6.3f} s  speed-up "
         f"{t_loop / t_many:4.2f}x  (results equal the single runs bit for bit: "
         f"{same})"
-    )
-    ctx = multiprocessing.get_context("fork")
-    with ProcessPoolExecutor(max_workers=cores, mp_context=ctx) as pool:
-        list(pool.map(_one, range(cores)))  # start the workers
-        t_proc, finals = _best(lambda: list(pool.map(_one, range(N_CASES))), repeats)
-    same_p = all(
-        np.array_equal(f, _final_state(s)) for f, s in zip(finals, singles, strict=True)
     )
     lines.append(
         f"  process pool (fork, warm)     : {t_proc:6.3f} s  speed-up "

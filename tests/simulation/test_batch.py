@@ -108,3 +108,32 @@ def test_a_failed_case_raises_or_is_returned(model):
     assert ok.success
     assert not failed.success
     assert failed.t[-1] < 0.5
+
+
+def test_the_compiled_integration_releases_the_gil():
+    # What lets simulate_many use threads: while one thread integrates (a single
+    # compiled call of a few tenths of a second), another keeps running Python. With
+    # the GIL held, the other thread would stall for the whole integration.
+    import threading
+    import time
+
+    undamped = assemble_model(tekweme_two_link(stiffness=300.0), damping="none")
+    q0, qd0 = paper_initial_state(undamped)
+    kw = {"q0": q0, "qd0": qd0, "shafts": "held", "method": "dop853"}
+    simulate(undamped, 0.01, **kw)  # load the integrator
+    done = threading.Event()
+    walls = []
+
+    def work():
+        walls.append(simulate(undamped, 5.0, sample_rate=10.0, **kw).wall_time)
+        done.set()
+
+    stamps = []
+    worker = threading.Thread(target=work)
+    worker.start()
+    while not done.is_set():
+        stamps.append(time.perf_counter())
+    worker.join()
+    gaps = np.diff(stamps)
+    assert walls[0] > 0.05  # long enough to tell
+    assert gaps.max() < 0.5 * walls[0]

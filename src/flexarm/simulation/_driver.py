@@ -362,11 +362,12 @@ class Integrator:
         ParameterError
             An argument out of range.
         """
-        grid = t_eval if isinstance(t_eval, SampleGrid) else None
-        probe = np.array([grid.first(), grid.last()]) if grid is not None else t_eval
+        given = t_eval if isinstance(t_eval, SampleGrid) else None
+        probe: ArrayLike = (
+            t_eval if given is None else np.array([given.first(), given.last()])  # type: ignore[assignment]
+        )
         run = prepare_run(probe, y0, t_span, stops, rtol, atol, max_step, first_step)
-        if grid is None:
-            grid = SampleGrid(run.t_eval)
+        grid = SampleGrid(run.t_eval) if given is None else given
         steps, wall = check_budget(max_steps, max_wall_time)
         self._check(run)
         y = run.y
