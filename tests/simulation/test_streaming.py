@@ -241,3 +241,24 @@ def test_a_full_disk_keeps_the_whole_rows_and_exits_1(undamped, monkeypatch, tmp
     with pytest.raises(SimulationError, match="could not write") as info2:
         simulate(undamped, 0.5, out=out, **kw)
     assert np.array_equal(info2.value.partial.t, np.arange(501) / 1000.0)
+
+
+@pytest.mark.parametrize("block", [7, 100])
+def test_a_failed_streamed_run_writes_the_in_memory_partial_file(
+    undamped, block, tmp_path
+):
+    # Second method: the partial Solution of the same failed run (a step budget of
+    # 40 steps ends it early), written by to_csv
+    q0, qd0 = paper_initial_state(undamped)
+    kw = {"q0": q0, "qd0": qd0, "shafts": "held", "sample_rate": 2000.0,
+          "method": "dop853", "max_steps": 40, "raise_on_failure": False}  # fmt: skip
+    mem, streamed = tmp_path / "mem.csv", tmp_path / "stream.csv"
+    sol = simulate(undamped, 1.0, out=mem, **kw)
+    run = simulate_to_csv(undamped, 1.0, streamed, block_samples=block, **kw)
+    assert not sol.success
+    assert not run.success
+    assert 0 < run.n_samples == sol.t.size < 2001
+    assert streamed.read_bytes() == mem.read_bytes()
+    assert metadata_path(streamed).read_bytes() == metadata_path(mem).read_bytes()
+    with pytest.raises(SimulationError, match="step budget of 40 steps"):
+        simulate_to_csv(undamped, 1.0, streamed, **{**kw, "raise_on_failure": True})

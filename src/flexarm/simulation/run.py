@@ -186,7 +186,9 @@ def simulate(
         Raise :class:`SimulationError` on failure (default); else return the
         partial :class:`Solution` with ``success`` False.
     out : str or Path, optional
-        Write the CSV (and its sidecar) here, also — partially — on failure.
+        Write the CSV (and its sidecar) here, also — partially — on failure. The
+        samples are held in memory too; :func:`simulate_to_csv` streams a long run
+        to the file instead, with flat memory and the same bytes.
     max_steps : int, optional
         Step budget (accepted and rejected steps): the run fails with "the step
         budget of N steps was exhausted at t = ..." past it. Default
@@ -204,10 +206,11 @@ def simulate(
     ------
     ParameterError
         Bad arguments (lengths of ``q0``/``qd0``, a negative ``duration``, a bad
-        torque spec, ...).
+        torque spec, ...), or more samples than memory (or ``out``'s disk) can take
+        (:func:`~flexarm.simulation.limits.check_output_size`).
     SimulationError
-        The integration diverged, failed or exhausted its budget; ``err.partial``
-        is the :class:`Solution` up to that point.
+        The integration diverged, failed or exhausted its budget, or ``out``'s disk
+        filled up; ``err.partial`` is the :class:`Solution` up to that point.
     """
     plan = _plan(
         model, duration, q0=q0, qd0=qd0, torque=torque, shafts=shafts,
