@@ -13,6 +13,9 @@ Two tools every stage with compiled code uses:
   milliseconds as Python). Inside :func:`interpreted` (``flexarm modes`` uses it),
   or with the environment variable ``FLEXARM_JIT=0``, kernels run as the same Python
   code; their results agree with the compiled ones to rounding (a few 1e-16).
+
+Everything is compiled ``nogil=True``: a compiled run releases the GIL, so runs in
+threads proceed on all cores (:func:`flexarm.simulation.batch.simulate_many`).
 """
 
 from __future__ import annotations
@@ -70,7 +73,7 @@ def _fingerprint(func: Any, files: Sequence[str]) -> str:
 
 
 def jit_cached(func: Callable[..., Any], *, depends: Sequence[str] = ()) -> Any:
-    """``numba.njit(cache=True)`` that never reuses stale machine code.
+    """``numba.njit(cache=True, nogil=True)`` that never reuses stale machine code.
 
     The cache entry is named after a hash of ``func``'s source and of the files in
     ``depends``; an edit of any of them gives a new entry.
@@ -88,7 +91,7 @@ def jit_cached(func: Callable[..., Any], *, depends: Sequence[str] = ()) -> Any:
     """
     import numba
 
-    return numba.njit(cache=True)(
+    return numba.njit(cache=True, nogil=True)(
         clone(func, func.__globals__, _fingerprint(func, depends))
     )
 
@@ -109,7 +112,8 @@ def interpreted() -> Iterator[None]:
 
 
 class kernel:
-    """``numba.njit(cache=True)``, compiled on first compiled use (module docstring).
+    """``numba.njit(cache=True, nogil=True)``, compiled on first compiled use (module
+    docstring).
 
     The decorated function is written for numba (plain scalars and arrays) and may
     call other kernels by their global names. Compiled, it is a clone whose globals
@@ -160,7 +164,8 @@ class kernel:
             for name, callee in self._callees().items():
                 glb[name] = callee if callee is self else callee.compiled
             suffix = _fingerprint(self.py_func, sorted(set(self._files())))
-            dispatcher = numba.njit(cache=True)(clone(self.py_func, glb, suffix))
+            jit = numba.njit(cache=True, nogil=True)
+            dispatcher = jit(clone(self.py_func, glb, suffix))
             glb[self.py_func.__name__] = dispatcher  # recursion, if any
             self._compiled = dispatcher
         return self._compiled
