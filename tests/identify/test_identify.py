@@ -267,3 +267,15 @@ def test_bad_input(tmp_path) -> None:
     p.write_text("t,tip_y\n0.1,1\n0.1,2\n")
     with pytest.raises(ParameterError, match="increase"):
         read_response(p)
+
+
+def test_progress_is_told_of_every_model_evaluation() -> None:
+    arm = tekweme_two_link()
+    true = held_frequencies(arm, 300.0, 3)
+    calls: list[str] = []
+    exact = frequency_measurement([1, 2, 3], true)
+    res = identify(arm, PATH, frequencies=exact, progress=calls.append)
+    # exact data: the fit returns the sigma they were made with
+    assert res[PATH].estimate == pytest.approx(300.0, rel=1e-6)
+    assert len(calls) >= 3
+    assert calls == [f"model evaluation {k}" for k in range(1, len(calls) + 1)]

@@ -115,6 +115,9 @@ def run(args: argparse.Namespace) -> int:
             raise ParameterError(f"`--out` must be a directory; {out} is a file")
         _args.check_output_dirs(("--out", out))
     initial = _initial(args.initial) if args.initial else None
+    from flexarm.simulation.progress import StepProgress
+
+    bar = StepProgress("identify")  # stderr, a terminal only, after 1 s
     result = identify(
         arm,
         args.fit,
@@ -127,7 +130,9 @@ def run(args: argparse.Namespace) -> int:
         initial=initial,
         signal=args.signal,
         damping=args.damping,
+        progress=bar,
     )
+    bar.close()
     written = write_report(result, args.out) if args.out is not None else None
     if args.json:
         sys.stdout.write(result.to_json_text() + "\n")

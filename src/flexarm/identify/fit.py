@@ -17,7 +17,7 @@ plain statement that the data cannot determine it:
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -98,6 +98,7 @@ def identify(
     modes: int | None = None,
     damping: DampingSpec = "paper",
     method: str = "auto",
+    progress: Callable[[str], object] | None = None,
 ) -> IdentificationResult:
     """Fit arm parameters to measured frequencies or a measured response.
 
@@ -131,6 +132,9 @@ def identify(
         The model's damping where it is not fitted (responses, servo frequencies).
     method : str, default "auto"
         Response: the integrator.
+    progress : callable, optional
+        Called with a short message before each model evaluation (the CLI draws
+        it as a one-line progress on a terminal).
 
     Returns
     -------
@@ -236,7 +240,13 @@ def identify(
             vals[i] = params[i].to_value(float(x[j]))
         return vals
 
+    evaluations = 0
+
     def residuals(x: FloatArray) -> FloatArray:
+        nonlocal evaluations
+        evaluations += 1
+        if progress is not None:
+            progress(f"model evaluation {evaluations}")
         return (forward(values_of(x)) - y) / weights
 
     def cost(x: FloatArray) -> float:
