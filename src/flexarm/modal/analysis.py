@@ -30,17 +30,23 @@ import numpy as np
 
 from flexarm._jit import kernel
 from flexarm._typing import ArrayLike, FloatArray
-from flexarm._validate import positive
+from flexarm._validate import non_negative, positive
 from flexarm.description import ArmDescription, FlexibleLink
 from flexarm.description.link_problem import link_problem
 from flexarm.description.tip_load import TipLoad
 from flexarm.exceptions import ParameterError
 from flexarm.modal._args import check_n_modes, legacy_order
-from flexarm.modal.basis import _bc_rows, validate_dimensionless
+from flexarm.modal.basis import (
+    _bc_rows_h,
+    validate_base_inertia,
+    validate_dimensionless,
+)
 from flexarm.modal.roots import solve_frequency_equation
 from flexarm.modal.shapes import LinkModes
 
 __all__ = [
+    "BASES",
+    "check_basis",
     "dimensionless_groups",
     "link_modes",
     "modal_analysis",
@@ -141,13 +147,28 @@ def _basis_gram(omega: float) -> np.ndarray:  # pragma: no cover - compiled
 def _normalised(
     roots: np.ndarray, s: float, mu: float, j: float, c: float, out: np.ndarray
 ) -> None:  # pragma: no cover - compiled
+    """:func:`_normalised_h` without base inertia (MODEL.md §2 exactly)."""
+    _normalised_h(roots, s, mu, j, c, 0.0, out)
+
+
+@kernel
+def _normalised_h(
+    roots: np.ndarray,
+    s: float,
+    mu: float,
+    j: float,
+    c: float,
+    jh: float,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - compiled
     """Bounded-basis coefficients of the modes at ``roots`` into ``out`` (m, 4),
-    normalised to dimensionless (16) = 1."""
+    normalised to dimensionless (16) = 1 (with ``+ jh phi'(0)^2`` for the hub
+    basis)."""
     rows = np.empty((4, 4))
     for k in range(roots.shape[0]):
         w = roots[k]
         small = w < 1.0
-        _bc_rows(w, s, mu, j, c, small, rows)
+        _bc_rows_h(w, s, mu, j, c, jh, small, rows)
         v = _null_vector(rows)
         if small:
             # Krylov-Duncan coefficients (well conditioned there) -> bounded basis:
@@ -172,6 +193,9 @@ def _normalised(
             for t in range(4):
                 gram += v[r] * g[r, t] * v[t]
         gram += mu * tip * tip + j * slope * slope + 2.0 * c * tip * slope
+        if jh != 0.0:
+            slope0 = w * (v[1] - v[2] + v[3] * e)
+            gram += jh * slope0 * slope0
         if abs(tip) > 1e-10 * math.sqrt(gram):
             sign = 1.0 if tip > 0.0 else -1.0
         else:
@@ -182,13 +206,21 @@ def _normalised(
 
 
 def normalised_coefficients(
-    beta_l: ArrayLike, s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0
+    beta_l: ArrayLike,
+    s: float,
+    mu: float = 0.0,
+    j: float = 0.0,
+    c: float = 0.0,
+    *,
+    jh: float = 0.0,
 ) -> FloatArray:
     """Bounded-basis coefficients of the modes at roots ``beta_l``, normalised by (16).
 
     Dimensionless normalisation: ``int_0^1 phi^2 dxi + mu phi(1)^2 + j phi'(1)^2 +
-    2 c phi(1) phi'(1) = 1`` (``xi = x / l``, primes in ``xi``). Multiply by
-    ``sqrt(P / (rho l))`` for the dimensional normalisation (16) with scale ``P``.
+    2 c phi(1) phi'(1) (+ jh phi'(0)^2) = 1`` (``xi = x / l``, primes in ``xi``).
+    Multiply by ``sqrt(P / (rho l))`` for the dimensional normalisation (16) with
+    scale ``P``. ``jh = J_h / (rho l^3)`` is the base inertia of the hub basis
+    (0: MODEL.md §2).
 
     Parameters
     ----------
@@ -203,11 +235,15 @@ def normalised_coefficients(
         Coefficients of ``[cos u, sin u, exp(-u), exp(u - Omega)]``, ``u = Omega xi``.
     """
     s, mu, j, c = validate_dimensionless(s, mu, j, c)
+    jh = validate_base_inertia(jh)
     roots = np.ascontiguousarray(np.atleast_1d(np.asarray(beta_l, dtype=float)))
     if roots.ndim != 1 or not np.all(np.isfinite(roots) & (roots > 0.0)):
         raise ParameterError("`beta_l` must be a 1-D array of positive finite roots")
     out = np.empty((roots.shape[0], 4))
-    _normalised(roots, s, mu, j, c, out)
+    if jh == 0.0:
+        _normalised(roots, s, mu, j, c, out)
+    else:
+        _normalised_h(roots, s, mu, j, c, jh, out)
     return out
 
 
@@ -219,6 +255,7 @@ def link_modes(
     *,
     n_modes: int | None = None,
     scale: float | None = None,
+    base_inertia: float = 0.0,
 ) -> LinkModes:
     """Natural frequencies and normalised mode shapes of one link.
 
@@ -235,6 +272,11 @@ def link_modes(
         (passing them by position is deprecated).
     scale : float, optional
         Normalisation ``P`` [kg] of (16); default the link mass ``m = rho l``.
+    base_inertia : float, default 0
+        A rotational inertia ``J_h`` [kg m^2] turning with the base slope
+        ``phi'(0)`` (the hub basis, docs/modal.md "Mode bases"): base condition
+        ``EI phi''(0) = (sigma - w^2 J_h) phi'(0)`` and ``+ J_h phi_j'(0) phi_k'(0)``
+        in (16). 0 (default) is MODEL.md §2 exactly; no effect at ``sigma = inf``.
 
     Returns
     -------
@@ -259,8 +301,11 @@ def link_modes(
     s, mu, j, c = dimensionless_groups(link, stiffness, tip)
     n = link.modes if n_modes is None else check_n_modes(n_modes)
     p = link.mass if scale is None else positive("scale", scale)
-    roots = solve_frequency_equation(s, mu, j, c, n_modes=n)
-    coef = normalised_coefficients(roots, s, mu, j, c) * math.sqrt(p / link.mass)
+    j_h = non_negative("base_inertia", base_inertia)
+    jh = j_h / (link.linear_density * link.length**3)
+    roots = solve_frequency_equation(s, mu, j, c, n_modes=n, jh=jh)
+    coef = normalised_coefficients(roots, s, mu, j, c, jh=jh)
+    coef = coef * math.sqrt(p / link.mass)
     sigma = float(stiffness)
     return LinkModes(
         length=link.length,
@@ -271,7 +316,26 @@ def link_modes(
         scale=p,
         beta_l=roots,
         coefficients=coef,
+        base_inertia=j_h,
     )
+
+
+#: The mode bases of :func:`modal_analysis`: MODEL.md §2's (the default) and the
+#: hub basis (joint i's hub inertia in link i's base condition).
+BASES = ("paper", "hub")
+
+
+def check_basis(basis: object) -> str:
+    """The name of a mode basis, ``"paper"`` or ``"hub"`` (case-insensitive).
+
+    Raises
+    ------
+    ParameterError
+        Anything else.
+    """
+    if isinstance(basis, str) and basis.strip().lower() in BASES:
+        return basis.strip().lower()
+    raise ParameterError(f"`basis` must be one of {', '.join(BASES)}; got {basis!r}")
 
 
 def modal_analysis(
@@ -280,12 +344,15 @@ def modal_analysis(
     theta_ref: ArrayLike | None = None,
     coupling: bool = True,
     scale: Sequence[float] | None = None,
+    basis: str = "paper",
 ) -> tuple[LinkModes, ...]:
     """Modes of every link of ``arm`` (MODEL.md §2).
 
     Link i uses its own ``modes``, joint i's coupling ``stiffness`` and the tip load
     of everything distal to it from
-    :func:`flexarm.modal.loads.tip_loads` ``(arm, theta_ref, coupling)``.
+    :func:`flexarm.modal.loads.tip_loads` ``(arm, theta_ref, coupling)``. With
+    ``basis="hub"`` joint i's ``hub_inertia`` also enters link i's base condition
+    (``base_inertia`` of :func:`link_modes`); the tip loads are the same.
 
     Parameters
     ----------
@@ -297,6 +364,11 @@ def modal_analysis(
         Keep the ``MD`` coupling of the tip loads.
     scale : sequence of float, length n, optional
         Normalisation constants ``P_i`` [kg]; default the link masses ``m_i``.
+    basis : {"paper", "hub"}, default "paper"
+        ``"paper"``: MODEL.md §2 exactly. ``"hub"``: base condition
+        ``EI phi''(0) = (sigma - w^2 J_h) phi'(0)`` with ``J_h`` joint i's hub
+        inertia, which converges faster for held shafts (docs/validation.md,
+        "Mode bases").
 
     Returns
     -------
@@ -306,12 +378,14 @@ def modal_analysis(
     Raises
     ------
     ParameterError
-        ``arm`` not an ArmDescription, or a ``scale`` of the wrong length or sign.
+        ``arm`` not an ArmDescription, a ``scale`` of the wrong length or sign, or
+        an unknown ``basis``.
     """
     from flexarm.modal.loads import tip_loads
 
     if not isinstance(arm, ArmDescription):
         raise ParameterError("`arm` must be an ArmDescription")
+    hub = check_basis(basis) == "hub"
     if scale is None:
         scales: list[float | None] = [None] * arm.n_links
     else:
@@ -323,6 +397,12 @@ def modal_analysis(
             )
     tips = tip_loads(arm, theta_ref, coupling)
     return tuple(
-        link_modes(link, joint.stiffness, tip, scale=p)
+        link_modes(
+            link,
+            joint.stiffness,
+            tip,
+            scale=p,
+            base_inertia=joint.hub_inertia if hub else 0.0,
+        )
         for link, joint, tip, p in zip(arm.links, arm.joints, tips, scales, strict=True)
     )

@@ -43,7 +43,12 @@ from flexarm._typing import FloatArray
 from flexarm._validate import as_float, finite, non_negative, rigid_body_moments
 from flexarm.exceptions import ParameterError
 
-__all__ = ["boundary_matrix", "frequency_determinant", "validate_dimensionless"]
+__all__ = [
+    "boundary_matrix",
+    "frequency_determinant",
+    "validate_base_inertia",
+    "validate_dimensionless",
+]
 
 #: Below this ``Omega`` the Krylov–Duncan basis is used.
 _SMALL = 1.0
@@ -88,6 +93,17 @@ def validate_dimensionless(
     return s, mu, j, c
 
 
+def validate_base_inertia(jh: object) -> float:
+    """Check the base-inertia group ``jh = J_h / (rho l^3)`` [-] of the hub basis.
+
+    Raises
+    ------
+    ParameterError
+        NaN, negative or infinite.
+    """
+    return non_negative("jh", jh)
+
+
 # ------------------------------------------------------------------------- bases
 @kernel
 def _krylov_f(omega: float) -> np.ndarray:  # pragma: no cover - compiled
@@ -117,7 +133,27 @@ def _bc_rows(
     small: bool,
     rows: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
+    """:func:`_bc_rows_h` without base inertia (MODEL.md §2 exactly)."""
+    _bc_rows_h(omega, s, mu, j, c, 0.0, small, rows)
+
+
+@kernel
+def _bc_rows_h(
+    omega: float,
+    s: float,
+    mu: float,
+    j: float,
+    c: float,
+    jh: float,
+    small: bool,
+    rows: np.ndarray,
+) -> None:  # pragma: no cover - compiled
     """The four boundary conditions as rows acting on the basis coefficients.
+
+    ``jh = J_h / (rho l^3)`` is a rotational inertia on the base slope (the hub
+    basis, docs/modal.md "Mode bases"): the base row reads
+    ``phi''(0) = (s - Omega^4 jh) phi'(0)``; ``jh = 0`` is MODEL.md §2 exactly
+    (same floating-point operations).
 
     ``small``: Krylov–Duncan basis, rows in xi-derivatives ``phi^(k)``; else the
     bounded basis, rows in u-derivatives ``psi_k = phi^(k) / Omega^k``. Row k holds
@@ -138,7 +174,8 @@ def _bc_rows(
         if math.isinf(s):
             a, b = 0.0, 1.0
         else:
-            a, b = 1.0 / (1.0 + s), s / (1.0 + s)
+            den = (1.0 + s) + w4 * jh
+            a, b = 1.0 / den, (s - w4 * jh) / den
         t2, t0, t3 = w4 * j, w4 * c, w4 * mu
     else:
         e = math.exp(-omega)
@@ -155,7 +192,10 @@ def _bc_rows(
         if math.isinf(s):
             a, b = 0.0, 1.0
         else:
-            a, b = omega / (omega + s), s / (omega + s)
+            # Omega psi2(0) = (s - Omega^4 jh) psi1(0), divided by a positive scale
+            w4h = omega**4 * jh
+            den = (omega + s) + w4h
+            a, b = omega / den, (s - w4h) / den
         t2, t0, t3 = omega**3 * j, omega**2 * c, omega * mu
     sc2 = 1.0 / (1.0 + t2 + abs(t0))
     sc3 = 1.0 / (1.0 + t3 + abs(t0))
@@ -167,11 +207,31 @@ def _bc_rows(
 
 
 def _rows(
-    omega: float, s: float, mu: float, j: float, c: float, small: bool
+    omega: float,
+    s: float,
+    mu: float,
+    j: float,
+    c: float,
+    small: bool,
+    jh: float = 0.0,
 ) -> list[list[float]]:
-    """:func:`_bc_rows` as nested lists."""
+    """:func:`_bc_rows` (``jh = 0``) or :func:`_bc_rows_h` as nested lists."""
     rows = np.empty((4, 4))
-    _bc_rows(float(omega), float(s), float(mu), float(j), float(c), bool(small), rows)
+    if jh == 0.0:
+        _bc_rows(
+            float(omega), float(s), float(mu), float(j), float(c), bool(small), rows
+        )
+    else:
+        _bc_rows_h(
+            float(omega),
+            float(s),
+            float(mu),
+            float(j),
+            float(c),
+            float(jh),
+            bool(small),
+            rows,
+        )
     return rows.tolist()
 
 
@@ -198,7 +258,13 @@ def _det4(m: list[list[float]]) -> float:
 
 
 def boundary_matrix(
-    omega: float, s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0
+    omega: float,
+    s: float,
+    mu: float = 0.0,
+    j: float = 0.0,
+    c: float = 0.0,
+    *,
+    jh: float = 0.0,
 ) -> FloatArray:
     """The 4x4 boundary-condition matrix in the bounded basis of ``LinkModes``.
 
@@ -215,16 +281,27 @@ def boundary_matrix(
         ``Omega = beta l`` [-], > 0.
     s, mu, j, c : float
         Dimensionless groups (:func:`validate_dimensionless`).
+    jh : float, default 0
+        Base inertia ``J_h / (rho l^3)`` [-] of the hub basis: the second row becomes
+        ``a psi2(0) - b psi1(0)`` with ``a = Omega / D``, ``b = (s - Omega^4 jh) / D``,
+        ``D = Omega + s + Omega^4 jh``. 0 is MODEL.md §2.
 
     Returns
     -------
     ndarray, shape (4, 4)
     """
-    return np.array(_rows(float(omega), s, mu, j, c, small=False))
+    jh = validate_base_inertia(jh)
+    return np.array(_rows(float(omega), s, mu, j, c, small=False, jh=jh))
 
 
 def frequency_determinant(
-    omega: float, s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0
+    omega: float,
+    s: float,
+    mu: float = 0.0,
+    j: float = 0.0,
+    c: float = 0.0,
+    *,
+    jh: float = 0.0,
 ) -> float:
     """Smooth, pole-free frequency function: ``det`` of :func:`boundary_matrix`.
 
@@ -235,7 +312,7 @@ def frequency_determinant(
 
     Parameters
     ----------
-    omega, s, mu, j, c : float
+    omega, s, mu, j, c, jh : float
         As in :func:`boundary_matrix`.
 
     Returns
@@ -243,7 +320,8 @@ def frequency_determinant(
     float
     """
     s, mu, j, c = validate_dimensionless(s, mu, j, c)
-    return _det4(_rows(float(omega), s, mu, j, c, small=False))
+    jh = validate_base_inertia(jh)
+    return _det4(_rows(float(omega), s, mu, j, c, small=False, jh=jh))
 
 
 # ------------------------------------------------------------ frequency functions
@@ -261,12 +339,22 @@ def _trig(omega: float) -> tuple[float, float, float, float]:  # pragma: no cove
 
 @kernel
 def _weights(
-    omega: float, s: float, mu: float, j: float, c: float
+    omega: float, s: float, mu: float, j: float, c: float, jh: float
 ) -> tuple[float, float, float]:  # pragma: no cover - compiled
-    """Weights of ``Delta_1``, ``Delta_2`` and the positive scale of both functions."""
+    """Weights of ``Delta_1``, ``Delta_2`` and the positive scale of both functions.
+
+    With base inertia the base condition is that of the spring
+    ``s_e = s - Omega^4 jh`` (which may be negative): weights
+    ``s_e / (s + Omega + Omega^4 jh)`` and ``Omega / (s + Omega + Omega^4 jh)``.
+    """
     w2 = omega * omega
     w3 = w2 * omega
-    a, b = (1.0, 0.0) if math.isinf(s) else (s / (s + omega), omega / (s + omega))
+    if math.isinf(s):
+        a, b = 1.0, 0.0
+    else:
+        w4h = w2 * w2 * jh
+        den = (s + omega) + w4h
+        a, b = (s - w4h) / den, omega / den
     scale = (1.0 + omega * mu + w2 * abs(c)) * (1.0 + w3 * j + w2 * abs(c))
     return a, b, scale
 
@@ -274,6 +362,14 @@ def _weights(
 @kernel
 def _fast_function(
     omega: float, s: float, mu: float, j: float, c: float
+) -> float:  # pragma: no cover - compiled
+    """:func:`_fast_function_h` without base inertia (MODEL.md §2 exactly)."""
+    return _fast_function_h(omega, s, mu, j, c, 0.0)
+
+
+@kernel
+def _fast_function_h(
+    omega: float, s: float, mu: float, j: float, c: float, jh: float
 ) -> float:  # pragma: no cover - compiled
     """The frequency function for ``Omega >= 1``, scaled so that it stays bounded.
 
@@ -304,13 +400,21 @@ def _fast_function(
         + q * (sw - cw * th)
         - 2.0 * c * w2 * (cw * th + sw)
     )
-    a, b, scale = _weights(omega, s, mu, j, c)
+    a, b, scale = _weights(omega, s, mu, j, c, jh)
     return (a * d1 + b * d2) / scale
 
 
 @kernel
 def _fast_bound(
     omega: float, s: float, mu: float, j: float, c: float
+) -> float:  # pragma: no cover - compiled
+    """:func:`_fast_bound_h` without base inertia (MODEL.md §2 exactly)."""
+    return _fast_bound_h(omega, s, mu, j, c, 0.0)
+
+
+@kernel
+def _fast_bound_h(
+    omega: float, s: float, mu: float, j: float, c: float, jh: float
 ) -> float:  # pragma: no cover - compiled
     """Round-off level of :func:`_fast_function`: 8 eps times the sum of |terms|.
 
@@ -338,13 +442,21 @@ def _fast_bound(
         + q * (abs(sw) + abs(cw) * th)
         + 2.0 * abs(c) * w2 * (abs(cw) * th + abs(sw))
     )
-    a, b, scale = _weights(omega, s, mu, j, c)
+    a, b, scale = _weights(omega, s, mu, j, c, jh)
     return 8.0 * _EPS * (a * m1 + b * m2) / scale
 
 
 @kernel
 def _small_function(
     omega: float, s: float, mu: float, j: float, c: float
+) -> float:  # pragma: no cover - compiled
+    """:func:`_small_function_h` without base inertia (MODEL.md §2 exactly)."""
+    return _small_function_h(omega, s, mu, j, c, 0.0)
+
+
+@kernel
+def _small_function_h(
+    omega: float, s: float, mu: float, j: float, c: float, jh: float
 ) -> float:  # pragma: no cover - compiled
     """Frequency function for ``Omega < 1``: the boundary determinant in the
     Krylov–Duncan basis divided by ``Omega^4``.
@@ -362,7 +474,9 @@ def _small_function(
     if math.isinf(s):
         a, b4 = 0.0, 1.0 / w4
     else:
-        a, b4 = 1.0 / (1.0 + s), s / ((1.0 + s) * w4)
+        # base inertia: the spring s_e = s - Omega^4 jh, scale 1 + s + Omega^4 jh
+        den = (1.0 + s) + w4 * jh
+        a, b4 = 1.0 / den, (s - w4 * jh) / (den * w4)
     t2, t0, t3 = w4 * j, w4 * c, w4 * mu
     sc = 1.0 / ((1.0 + t2 + abs(t0)) * (1.0 + t3 + abs(t0)))
     r2_1 = f0 - t2 * f1 - t0 * f2

@@ -29,11 +29,12 @@ from flexarm._validate import positive
 from flexarm.exceptions import ModalAnalysisError
 from flexarm.modal.basis import (
     _SMALL,
-    _fast_bound,
-    _fast_function,
+    _fast_bound_h,
+    _fast_function_h,
     _krylov_f,
-    _small_function,
+    _small_function_h,
     _trig,
+    validate_base_inertia,
     validate_dimensionless,
 )
 
@@ -150,9 +151,14 @@ def _restrained_count(
 
 @kernel
 def _count_small(
-    omega: float, s: float, mu: float, j: float, c: float
+    omega: float, s: float, mu: float, j: float, c: float, jh: float
 ) -> int:  # pragma: no cover - compiled
-    """Wittrick–Williams count for ``Omega < 1`` (Krylov–Duncan basis, ``F A^-1``)."""
+    """Wittrick–Williams count for ``Omega < 1`` (Krylov–Duncan basis, ``F A^-1``).
+
+    A base inertia ``jh`` is a lumped inertia on the base rotation: its dynamic
+    stiffness ``-Omega^4 jh`` joins the spring's ``s`` on theta0 (no clamped-member
+    modes of its own, so ``J0`` is unchanged).
+    """
     w4 = omega**4
     f = _krylov_f(omega)
     # nodal displacements (v0, theta0, vL, thetaL) of the four functions, then invert
@@ -203,15 +209,17 @@ def _count_small(
     k_TT = kel[3, 3] - w4 * j
     # det of this matrix has the sign of -_small_function (no pole below Omega = 1),
     # which is accurate even where s and Omega^4 are tiny
-    f_bc = _small_function(omega, s, mu, j, c)
+    f_bc = _small_function_h(omega, s, mu, j, c, jh)
     det_sign = 0 if f_bc == 0.0 else (-1 if f_bc > 0.0 else 1)
     # J0 = 0 below pi
-    return _restrained_count(s, k_tt + s, k_tv, k_tT, k_vv, k_vT, k_TT, det_sign)
+    return _restrained_count(
+        s, (k_tt + s) - w4 * jh, k_tv, k_tT, k_vv, k_vT, k_TT, det_sign
+    )
 
 
 @kernel
 def _count_large(
-    omega: float, s: float, mu: float, j: float, c: float
+    omega: float, s: float, mu: float, j: float, c: float, jh: float
 ) -> int:  # pragma: no cover - compiled
     """Wittrick–Williams count for ``Omega >= 1``; ``_POLE`` if exactly at a pole.
 
@@ -235,14 +243,16 @@ def _count_large(
     k_vT = -sw * th / den - omega * omega * c
     k_TT = k_tt - omega**3 * j
     # det of this matrix is F(Omega) (s / Omega + 1) / den with F the bounded
-    # frequency function: its sign is known accurately even next to a pole
-    f = _fast_function(omega, s, mu, j, c)
-    if abs(f) <= _fast_bound(omega, s, mu, j, c):
+    # frequency function: its sign is known accurately even next to a pole. A base
+    # inertia adds -Omega^3 jh on theta0 (congruent form); the identity holds with
+    # s -> s - Omega^4 jh and a positive factor, so the sign rule is unchanged.
+    f = _fast_function_h(omega, s, mu, j, c, jh)
+    if abs(f) <= _fast_bound_h(omega, s, mu, j, c, jh):
         det_sign = 0  # drowned in round-off: trust the pivots
     else:
         det_sign = 1 if (f > 0.0) == (den > 0.0) else -1
     return j0 + _restrained_count(
-        s, k_tt + s / omega, k_tv, k_tT, k_vv, k_vT, k_TT, det_sign
+        s, (k_tt + s / omega) - omega**3 * jh, k_tv, k_tT, k_vv, k_vT, k_TT, det_sign
     )
 
 
@@ -250,28 +260,47 @@ def _count_large(
 def _count_nb(
     omega: float, s: float, mu: float, j: float, c: float
 ) -> int:  # pragma: no cover - compiled
+    """:func:`_count_nb_h` without base inertia (MODEL.md §2 exactly)."""
+    return _count_nb_h(omega, s, mu, j, c, 0.0)
+
+
+@kernel
+def _count_nb_h(
+    omega: float, s: float, mu: float, j: float, c: float, jh: float
+) -> int:  # pragma: no cover - compiled
     """Wittrick–Williams count below ``omega``; steps off an exact pole."""
     for _ in range(4):
         if omega >= _SMALL:
-            n = _count_large(omega, s, mu, j, c)
+            n = _count_large(omega, s, mu, j, c, jh)
         else:
-            n = _count_small(omega, s, mu, j, c)
+            n = _count_small(omega, s, mu, j, c, jh)
         if n != _POLE:
             return n
         omega = np.nextafter(omega, np.inf)
     return _POLE
 
 
-def _count(omega: float, s: float, mu: float, j: float, c: float) -> int:
+def _count(
+    omega: float, s: float, mu: float, j: float, c: float, jh: float = 0.0
+) -> int:
     """Wittrick–Williams count of roots below ``omega`` (rigid rotation excluded)."""
-    n = int(_count_nb(float(omega), s, mu, j, c))
+    if jh == 0.0:
+        n = int(_count_nb(float(omega), s, mu, j, c))
+    else:
+        n = int(_count_nb_h(float(omega), s, mu, j, c, jh))
     if n == _POLE:  # pragma: no cover - four singular floats in a row
         raise ModalAnalysisError(f"dynamic stiffness singular at Omega={omega!r}")
     return n
 
 
 def count_roots_below(
-    omega: float, s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0
+    omega: float,
+    s: float,
+    mu: float = 0.0,
+    j: float = 0.0,
+    c: float = 0.0,
+    *,
+    jh: float = 0.0,
 ) -> int:
     """Number of natural frequencies ``Omega_k < omega`` (Wittrick–Williams).
 
@@ -282,6 +311,9 @@ def count_roots_below(
     s, mu, j, c : float
         Dimensionless groups
         (:func:`~flexarm.modal.basis.validate_dimensionless`).
+    jh : float, default 0
+        Base inertia ``J_h / (rho l^3)`` [-] of the hub basis (base condition
+        ``phi''(0) = (s - Omega^4 jh) phi'(0)``); 0 is MODEL.md §2.
 
     Returns
     -------
@@ -295,5 +327,6 @@ def count_roots_below(
         Bad groups or ``omega`` not positive and finite.
     """
     s, mu, j, c = validate_dimensionless(s, mu, j, c)
+    jh = validate_base_inertia(jh)
     omega = positive("omega", omega)
-    return _count(omega, s, mu, j, c)
+    return _count(omega, s, mu, j, c, jh)

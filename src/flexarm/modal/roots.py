@@ -26,11 +26,12 @@ from flexarm.modal._args import check_n_modes, legacy_order
 from flexarm.modal.basis import (
     _EPS,
     _SMALL,
-    _fast_function,
-    _small_function,
+    _fast_function_h,
+    _small_function_h,
+    validate_base_inertia,
     validate_dimensionless,
 )
-from flexarm.modal.count import _count_nb
+from flexarm.modal.count import _count_nb_h
 
 __all__ = ["solve_checked", "solve_frequency_equation"]
 
@@ -45,6 +46,7 @@ def _illinois(
     mu: float,
     j: float,
     c: float,
+    jh: float,
     small: bool,
 ) -> float:  # pragma: no cover - compiled
     """Root of the frequency function in [lo, hi] given a sign change.
@@ -75,9 +77,9 @@ def _illinois(
             if not (a < x < b):
                 break
         if small:
-            fx = _small_function(x, s, mu, j, c)
+            fx = _small_function_h(x, s, mu, j, c, jh)
         else:
-            fx = _fast_function(x, s, mu, j, c)
+            fx = _fast_function_h(x, s, mu, j, c, jh)
         if fx == 0.0:
             return x
         if (fx < 0.0) == (fa < 0.0):
@@ -95,7 +97,7 @@ def _illinois(
 
 @kernel
 def _polish(
-    lo: float, hi: float, clo: int, s: float, mu: float, j: float, c: float
+    lo: float, hi: float, clo: int, s: float, mu: float, j: float, c: float, jh: float
 ) -> float:  # pragma: no cover - compiled
     """The single root in (lo, hi) given ``clo`` roots below ``lo``.
 
@@ -106,26 +108,28 @@ def _polish(
     """
     small = hi <= _SMALL
     if small:
-        flo, fhi = _small_function(lo, s, mu, j, c), _small_function(hi, s, mu, j, c)
+        flo = _small_function_h(lo, s, mu, j, c, jh)
+        fhi = _small_function_h(hi, s, mu, j, c, jh)
     else:
-        flo, fhi = _fast_function(lo, s, mu, j, c), _fast_function(hi, s, mu, j, c)
+        flo = _fast_function_h(lo, s, mu, j, c, jh)
+        fhi = _fast_function_h(hi, s, mu, j, c, jh)
     r = math.nan
     if fhi == 0.0:
         r = hi
     elif flo != 0.0 and (flo < 0.0) != (fhi < 0.0):
-        r = _illinois(lo, hi, flo, fhi, s, mu, j, c, small)
+        r = _illinois(lo, hi, flo, fhi, s, mu, j, c, jh, small)
     if lo < r <= hi:
         # accepted only if the count brackets it to 1e-12 (a wider check could
         # accept the wrong one of two close roots)
         below, above = r * (1.0 - 1e-12), r * (1.0 + 1e-12)
-        ok_lo = below <= lo or _count_nb(below, s, mu, j, c) == clo
-        if ok_lo and (above >= hi or _count_nb(above, s, mu, j, c) == clo + 1):
+        ok_lo = below <= lo or _count_nb_h(below, s, mu, j, c, jh) == clo
+        if ok_lo and (above >= hi or _count_nb_h(above, s, mu, j, c, jh) == clo + 1):
             return r
     for _ in range(2200):
         mid = 0.5 * (lo + hi)
         if mid <= lo or mid >= hi:
             break
-        if _count_nb(mid, s, mu, j, c) > clo:
+        if _count_nb_h(mid, s, mu, j, c, jh) > clo:
             hi = mid
         else:
             lo = mid
@@ -136,8 +140,16 @@ def _polish(
 def _solve(
     n: int, s: float, mu: float, j: float, c: float, out: np.ndarray
 ) -> int:  # pragma: no cover - compiled
+    """:func:`_solve_h` without base inertia (MODEL.md §2 exactly)."""
+    return _solve_h(n, s, mu, j, c, 0.0, out)
+
+
+@kernel
+def _solve_h(
+    n: int, s: float, mu: float, j: float, c: float, jh: float, out: np.ndarray
+) -> int:  # pragma: no cover - compiled
     """First ``n`` roots into ``out``; status 0 ok, 1 no bracket, 2 no lowest root,
-    3 too few."""
+    3 too few. ``jh``: base inertia of the hub basis (0: MODEL.md §2)."""
     out[:] = np.nan
     points = [0.0]
     counts = [0]
@@ -145,7 +157,7 @@ def _solve(
     while counts[-1] < n:
         w = k * math.pi
         points.append(w)
-        counts.append(_count_nb(w, s, mu, j, c))
+        counts.append(_count_nb_h(w, s, mu, j, c, jh))
         k += 1
         if k > 4 * n + 20:
             return 1
@@ -159,7 +171,7 @@ def _solve(
         w = 0.5 * math.pi
         found = False
         for _ in range(2100):
-            cw = _count_nb(w, s, mu, j, c)
+            cw = _count_nb_h(w, s, mu, j, c, jh)
             low_w.append(w)
             low_c.append(cw)
             if cw == 0:
@@ -199,7 +211,7 @@ def _solve(
         lo, hi = st_lo.pop(), st_hi.pop()
         clo, chi = st_clo.pop(), st_chi.pop()
         if chi - clo == 1:
-            out[found_n] = _polish(lo, hi, clo, s, mu, j, c)
+            out[found_n] = _polish(lo, hi, clo, s, mu, j, c, jh)
             found_n += 1
             continue
         mid = 0.5 * (lo + hi)
@@ -209,7 +221,7 @@ def _solve(
                     out[found_n] = mid
                     found_n += 1
             continue
-        cm = min(max(_count_nb(mid, s, mu, j, c), clo), chi)
+        cm = min(max(_count_nb_h(mid, s, mu, j, c, jh), clo), chi)
         if chi > cm and cm < n:
             st_lo.append(mid)
             st_hi.append(hi)
@@ -228,7 +240,13 @@ def _solve(
 
 @legacy_order("n_modes", "s", "mu", "j", "c")
 def solve_frequency_equation(
-    s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0, *, n_modes: int
+    s: float,
+    mu: float = 0.0,
+    j: float = 0.0,
+    c: float = 0.0,
+    *,
+    n_modes: int,
+    jh: float = 0.0,
 ) -> FloatArray:
     """The first ``n_modes`` roots ``Omega_k = beta_k l`` of the frequency equation.
 
@@ -246,6 +264,9 @@ def solve_frequency_equation(
     n_modes : int
         Number of roots, 1..30 (keyword; the former order
         ``solve_frequency_equation(n_modes, s, mu, j, c)`` still works, deprecated).
+    jh : float, default 0
+        Base inertia ``J_h / (rho l^3)`` [-] of the hub basis (base condition
+        ``phi''(0) = (s - Omega^4 jh) phi'(0)``); 0 is MODEL.md §2.
 
     Returns
     -------
@@ -267,12 +288,16 @@ def solve_frequency_equation(
     """
     n = check_n_modes(n_modes)
     s, mu, j, c = validate_dimensionless(s, mu, j, c)
-    return solve_checked(n, s, mu, j, c)
+    jh = validate_base_inertia(jh)
+    return solve_checked(n, s, mu, j, c, jh)
 
 
-def solve_checked(n: int, s: float, mu: float, j: float, c: float) -> FloatArray:
+def solve_checked(
+    n: int, s: float, mu: float, j: float, c: float, jh: float = 0.0
+) -> FloatArray:
     """The first ``n`` roots for groups already checked by ``validate_dimensionless``
-    and ``check_n_modes`` (the loop of a grid: no per-point validation).
+    and ``check_n_modes`` (the loop of a grid: no per-point validation); ``jh`` the
+    base inertia of the hub basis (checked by ``validate_base_inertia``).
 
     Raises
     ------
@@ -280,12 +305,17 @@ def solve_checked(n: int, s: float, mu: float, j: float, c: float) -> FloatArray
         The roots could not be isolated.
     """
     roots = np.empty(n)
-    status = _solve(n, s, mu, j, c, roots)
+    if jh == 0.0:
+        status = _solve(n, s, mu, j, c, roots)
+    else:
+        status = _solve_h(n, s, mu, j, c, jh, roots)
     if status != 0:
         what = {
             1: f"could not bracket {n} roots",
             2: "could not isolate the lowest root from zero",
             3: f"found fewer than {n} roots",
         }[int(status)]
-        raise ModalAnalysisError(f"{what} (s={s:g}, mu={mu:g}, j={j:g}, c={c:g})")
+        raise ModalAnalysisError(
+            f"{what} (s={s:g}, mu={mu:g}, j={j:g}, c={c:g}, jh={jh:g})"
+        )
     return roots

@@ -60,6 +60,9 @@ class LinkModes:
     coefficients : ndarray, shape (m, 4)
         Coefficients of each normalised mode in the stable basis (module docstring).
         With ``P`` in kg the shapes are dimensionless and ``delta`` is in m.
+    base_inertia : float
+        ``J_h`` [kg m^2] in the base condition and in (16) (the hub basis,
+        :func:`flexarm.modal.analysis.link_modes`); 0 for MODEL.md §2's basis.
     """
 
     length: float
@@ -70,6 +73,7 @@ class LinkModes:
     scale: float
     beta_l: FloatArray
     coefficients: FloatArray
+    base_inertia: float = 0.0
 
     # ------------------------------------------------------------------ sizes
     @property
@@ -165,15 +169,22 @@ class LinkModes:
         return self.flexural_rigidity * (p * w) @ p.T
 
     def mass_gram(self) -> FloatArray:
-        """Left side of the normalisation (16) [kg], shape (m, m); equals ``P I``."""
+        """Left side of the normalisation (16) [kg], shape (m, m); equals ``P I``.
+
+        With a ``base_inertia`` (hub basis) it includes
+        ``J_h phi_j'(0) phi_k'(0)``.
+        """
         a, s = self.tip_value, self.tip_slope
         t = self.tip
-        return (
+        out = (
             self.int_rho_phi_phi
             + t.mass * np.outer(a, a)
             + t.inertia * np.outer(s, s)
             + t.coupling * (np.outer(a, s) + np.outer(s, a))
         )
+        if self.base_inertia != 0.0:
+            out = out + self.base_inertia * np.outer(self.base_slope, self.base_slope)
+        return out
 
     def stiffness_gram(self) -> FloatArray:
         """Left side of (17) [N m], shape (m, m); equals ``P diag(w^2)``."""
