@@ -37,13 +37,14 @@ def _matrix(a: np.ndarray) -> list[list[float]]:
 def as_dict(lin: Any) -> dict[str, Any]:
     """The JSON-ready dictionary of a linear model (``flexarm linearize --json``).
 
-    Keys: ``arm, shafts, states, inputs, outputs, state_units, input_units,
+    Keys: ``arm, shafts, basis, states, inputs, outputs, state_units, input_units,
     output_units, A, B, C, D, frequencies_hz`` (+ ``damping_ratios``, ``kp``, ``kd``
     for servo shafts), ``q0``, ``u0``.
     """
     out: dict[str, Any] = {
         "arm": lin.name,
         "shafts": lin.shafts,
+        "basis": getattr(lin, "basis", "paper"),
         "states": list(lin.states),
         "inputs": list(lin.inputs),
         "outputs": list(lin.outputs),
@@ -145,6 +146,7 @@ def to_npz(lin: Any, path: str | Path) -> Path:
         "input_units": np.array(lin.input_units, dtype=str),
         "output_units": np.array(lin.output_units, dtype=str),
         "shafts": np.array(lin.shafts),
+        "basis": np.array(getattr(lin, "basis", "paper")),
         "frequencies_hz": np.asarray(lin.frequencies_hz, dtype=float),
     }
     if lin.damping_ratios is not None:

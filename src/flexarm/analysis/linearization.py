@@ -96,6 +96,8 @@ class LinearModel:
         ``sigma = 0``, whose servo drives only the shaft); None for other drives.
     name : str
         The arm's name.
+    basis : str
+        The model's mode basis (:attr:`flexarm.dynamics.model.ArmModel.basis`).
     """
 
     A: FloatArray
@@ -118,6 +120,7 @@ class LinearModel:
     kp: FloatArray | None = None
     kd: FloatArray | None = None
     name: str = ""
+    basis: str = "paper"
 
     @property
     def n_states(self) -> int:
@@ -388,4 +391,5 @@ def linearize(
         kp=kp_v,
         kd=kd_v,
         name=model.arm.name,
+        basis=model.basis,
     )

@@ -307,6 +307,19 @@ def add_kinematics(
     )
 
 
+def add_basis(
+    parser: argparse.ArgumentParser,
+    help: str = "mode basis of the links: paper (default, MODEL.md §2) or hub (the "
+    "joint's hub inertia in the link's base condition: faster convergence with "
+    "held shafts; docs/validation.md, Mode bases)",
+) -> None:
+    """``--basis paper|hub`` (default paper): the link mode basis
+    (:func:`flexarm.modal.analysis.modal_analysis`)."""
+    from flexarm.modal.analysis import BASES
+
+    parser.add_argument("--basis", choices=BASES, default="paper", help=help)
+
+
 #: The integrators ``--method`` chooses from.
 METHODS = ("auto", "radau", "dop853")
 

@@ -52,6 +52,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     )
     _args.add_damping(parser)
     _args.add_kinematics(parser)
+    _args.add_basis(parser)
     parser.add_argument(
         "--outputs",
         metavar="NAMES",
@@ -93,7 +94,8 @@ def _bode_axis(freqs: Any) -> Any:
 
 def _summary(lin: Any) -> str:
     lines = [
-        f"{lin.name}: linear model, shafts {lin.shafts}, {lin.n_states} states, "
+        f"{lin.name}: linear model, shafts {lin.shafts}, basis {lin.basis}, "
+        f"{lin.n_states} states, "
         f"{len(lin.inputs)} inputs, {len(lin.outputs)} outputs",
         "  inputs:  "
         + ", ".join(
@@ -135,7 +137,9 @@ def run(args: argparse.Namespace) -> int:
     if args.input is not None and not args.bode:
         raise ParameterError("`--input` chooses the inputs of `--bode`; give `--bode`")
     _args.check_output_dirs(("--out", out), ("--bode", args.bode))
-    model = assemble_model(arm, damping=args.damping, kinematics=args.kinematics)
+    model = assemble_model(
+        arm, damping=args.damping, kinematics=args.kinematics, basis=args.basis
+    )
     lin = linearize(model, shafts=args.shafts, kp=kp, kd=kd, outputs=args.outputs)
     columns = _bode_inputs(lin.inputs, args.input) if args.bode else []
     notices = sys.stderr if args.json else sys.stdout

@@ -61,6 +61,12 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="with --whole-arm: actuator shafts free (u = 0) or held; default held",
     )
+    _args.add_basis(
+        parser,
+        help="with --whole-arm: the link mode basis, paper (default, MODEL.md §2) or "
+        "hub (the joint's hub inertia in the link's base condition)",
+    )
+    parser.set_defaults(basis=None)
 
 
 def _json_float(x: float) -> float | str:
@@ -108,6 +114,7 @@ def _whole_arm(
     link_modes: Sequence[LinkModes],
     shafts: str,
     theta_ref: list[float] | None,
+    basis: str = "paper",
 ) -> tuple[dict[str, Any], tuple[Any, Any]]:
     import numpy as np
 
@@ -118,7 +125,7 @@ def _whole_arm(
     result = whole_arm_modes(model, shafts=shafts, theta_ref=theta_ref)
     freqs = np.sort(np.asarray(result.frequencies_hz, dtype=float))
     out = [0.0 if abs(f) < _ZERO_HZ else float(f) for f in freqs]
-    return {"shafts": shafts, "frequencies_hz": out}, (result, model)
+    return {"shafts": shafts, "basis": basis, "frequencies_hz": out}, (result, model)
 
 
 def _links_path(path: str) -> Path:
@@ -176,8 +183,8 @@ def _format_table(
     if whole is not None:
         lines += [
             "",
-            f"whole arm, shafts {whole['shafts']} (undamped, linearised at the "
-            "reference configuration):",
+            f"whole arm, shafts {whole['shafts']}, basis {whole['basis']} (undamped, "
+            "linearised at the reference configuration):",
             "  f [Hz]: " + ", ".join(f"{f:.4f}" for f in whole["frequencies_hz"]),
         ]
     return "\n".join(lines)
@@ -187,6 +194,9 @@ def run(args: argparse.Namespace) -> int:
     """Execute ``flexarm modes``; return the exit status."""
     if args.shafts is not None and not args.whole_arm:
         raise ParameterError("`--shafts` needs `--whole-arm`")
+    if args.basis is not None and not args.whole_arm:
+        raise ParameterError("`--basis` needs `--whole-arm`")
+    basis = args.basis or "paper"
     arm = _args.load_arm(args)
     theta = _args.theta_ref(args.theta_ref, arm.n_links)
     coupling = not args.no_coupling
@@ -197,13 +207,17 @@ def run(args: argparse.Namespace) -> int:
     # one arm's link modes take milliseconds as Python: no numba start-up for them
     # (issue 11, instant start); the compiled kernels agree to rounding
     with interpreted():
-        link_modes = modal_analysis(arm, theta_ref=theta, coupling=coupling)
+        link_modes = modal_analysis(
+            arm, theta_ref=theta, coupling=coupling, basis=basis
+        )
     report = modes_report(arm, link_modes)
+    if args.whole_arm:
+        report["basis"] = basis  # the link modes below are of this basis
     _args.check_output_dirs(("--plot", args.plot))
     links_plot = args.plot
     if args.whole_arm:
         report["whole_arm"], (result, model) = _whole_arm(
-            arm, link_modes, args.shafts or "held", theta
+            arm, link_modes, args.shafts or "held", theta, basis
         )
         if args.plot:  # the whole arm in FILE, the link modes beside it
             _plot_whole_arm(arm, result, model, args.plot)

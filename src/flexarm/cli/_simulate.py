@@ -62,6 +62,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         "written also, partially, if the run fails",
     )
     _args.add_figure(parser, "draw the response to this file")
+    _args.add_basis(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -89,7 +90,9 @@ def run(args: argparse.Namespace) -> int:
     arm = _args.load_arm(args)
     kp, kd = _args.servo_gains(args, arm.n_links)
     torque = parse_torque_spec(args.torque, arm.n_links)
-    model = assemble_model(arm, damping=args.damping, kinematics=args.kinematics)
+    model = assemble_model(
+        arm, damping=args.damping, kinematics=args.kinematics, basis=args.basis
+    )
     out = Path(args.out) if args.out else None
     _args.check_output_dirs(("--out", out), ("--plot", args.plot))  # before the run
     servo = args.shafts == "servo"  # --torque is then added to the loop's torque

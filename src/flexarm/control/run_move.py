@@ -208,7 +208,9 @@ def _design_model(model: ArmModel, design_stiffness: object) -> ArmModel:
     from flexarm.dynamics import assemble_model
 
     arm = model.arm.with_stiffness(design_stiffness)  # type: ignore[arg-type]
-    return assemble_model(arm, damping=model.damping, kinematics=model.kinematics)
+    return assemble_model(
+        arm, damping=model.damping, kinematics=model.kinematics, basis=model.basis
+    )
 
 
 def design_modes(

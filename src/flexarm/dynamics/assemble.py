@@ -198,6 +198,7 @@ def assemble_model(
     theta_ref: ArrayLike | None = None,
     coupling: bool = True,
     kinematics: str = "small-slope",
+    basis: str = "paper",
 ) -> ArmModel:
     """Assemble ``M(q), h(q, qd), g(q), K, D, Q`` of an n-link arm (MODEL.md §3–4).
 
@@ -226,6 +227,11 @@ def assemble_model(
         assembler of :mod:`flexarm.dynamics._consistent`. ``"rotation"`` and
         ``"foreshortening"`` apply one of the two corrections alone. ``K``, ``D``,
         ``Q``, the inertias and ``M(0)`` are the same for all four.
+    basis : {"paper", "hub"}, default "paper"
+        Mode basis of the modal analysis (only when ``modes`` is None):
+        ``"paper"`` MODEL.md §2, ``"hub"`` with joint i's hub inertia in link i's
+        base condition (:func:`flexarm.modal.analysis.modal_analysis`). ``K`` is
+        ``diag(P w^2)`` for both.
 
     Returns
     -------
@@ -234,8 +240,8 @@ def assemble_model(
     Raises
     ------
     ParameterError
-        Bad ``damping`` or ``kinematics``, or ``theta_ref``/``coupling`` given
-        together with ``modes``.
+        Bad ``damping``, ``kinematics`` or ``basis``, or
+        ``theta_ref``/``coupling``/``basis`` given together with ``modes``.
     ModelError
         ``modes`` that do not belong to the arm's links.
     """
@@ -243,16 +249,20 @@ def assemble_model(
         raise ParameterError("`arm` must be an ArmDescription")
     kind, zeta = parse_damping(damping)
     rotation, foreshortening = kinematics_flags(kinematics)
-    if modes is None:
-        from flexarm.modal.analysis import modal_analysis
+    from flexarm.modal.analysis import check_basis, modal_analysis
 
-        modes = modal_analysis(arm, theta_ref=theta_ref, coupling=coupling)
-    elif theta_ref is not None or coupling is not True:
+    basis = check_basis(basis)
+    label_basis = basis
+    if modes is None:
+        modes = modal_analysis(arm, theta_ref=theta_ref, coupling=coupling, basis=basis)
+    elif theta_ref is not None or coupling is not True or basis != "paper":
         raise ParameterError(
-            "`theta_ref` and `coupling` apply only when `modes` is None "
+            "`theta_ref`, `coupling` and `basis` apply only when `modes` is None "
             "(modal analysis)"
         )
     link_modes = _check_modes(arm, modes)
+    if any(lm.base_inertia != 0.0 for lm in link_modes):
+        label_basis = "hub"  # given modes with a base inertia (the hub basis)
     k_diag = (
         np.concatenate([np.diag(lm.modal_stiffness) for lm in link_modes])
         if link_modes
@@ -277,4 +287,5 @@ def assemble_model(
         damping=label,
         kernel_params=params,
         kinematics=kinematics,
+        basis=label_basis,
     )

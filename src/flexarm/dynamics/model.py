@@ -67,6 +67,10 @@ class ArmModel:
         ``"small-slope"`` (MODEL.md §3, the default), ``"consistent"`` (second order
         in the slopes: ``E_k = R(y_k'(l_k))`` and axial foreshortening), or one
         correction alone, ``"rotation"`` or ``"foreshortening"``.
+    basis : str
+        The mode basis of the modal analysis: ``"paper"`` (MODEL.md §2, the
+        default) or ``"hub"`` (hub inertia in the links' base conditions); for
+        modes passed in, ``"hub"`` if any carries a ``base_inertia``.
     kernels : module
         The kernel entry points (read-only): :mod:`flexarm.dynamics._entry` for
         every kinematics; the type of :attr:`kernel_params` picks the assembler
@@ -95,6 +99,7 @@ class ArmModel:
     damping: str
     kernel_params: _kernels.KernelParams | _consistent.ConsistentParams
     kinematics: str = "small-slope"
+    basis: str = "paper"
 
     def __post_init__(self) -> None:
         kinematics.kinematics_flags(self.kinematics)  # ParameterError if unknown

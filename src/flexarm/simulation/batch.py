@@ -136,7 +136,10 @@ class _Models:
                     for i, s in enumerate(key):
                         arm = arm.with_joint(i, stiffness=s)
                 self._cache[key] = assemble_model(
-                    arm, damping=self.base.damping, kinematics=self.base.kinematics
+                    arm,
+                    damping=self.base.damping,
+                    kinematics=self.base.kinematics,
+                    basis=self.base.basis,
                 )
             return self._cache[key]
 

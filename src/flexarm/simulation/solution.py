@@ -480,6 +480,7 @@ class Solution:
             "held": list(self.held),
             "damping": self.damping,
             "kinematics": self.model.kinematics,
+            "basis": self.model.basis,
             "torque": self.torque,
             "scenario": self.scenario,
             "integrator": self.method,
@@ -547,7 +548,8 @@ class Solution:
             f"{list(self.model.modes_per_link)}, sigma = [{sig}] N m/rad",
             f"shafts: {self.shafts}{self._gains_text()}; damping: {self.damping}; "
             f"torque: {self.torque}; "
-            f"initial state: {self.scenario}; kinematics: {self.model.kinematics}",
+            f"initial state: {self.scenario}; kinematics: {self.model.kinematics}; "
+            f"basis: {self.model.basis}",
             f"integrator: {self.method}, rtol {self.rtol:g}, atol {self.atol:g}; "
             f"{self.n_steps} steps, {self.nfev} evaluations, {self.wall_time:.3f} s",
             f"{'ok' if self.success else 'FAILED'}: {self.message}; {n_samples} "
