@@ -42,8 +42,10 @@ def errors(sigma: float, shafts: str = "held") -> tuple[np.ndarray, dict]:
 def main() -> None:
     for sigma in SIGMAS:
         fe, err = errors(sigma)
-        print(f"\nsigma = {sigma:g} N m/rad, FE [Hz]: "
-              + ", ".join(f"{f:.3f}" for f in fe))
+        print(
+            f"\nsigma = {sigma:g} N m/rad, FE [Hz]: "
+            + ", ".join(f"{f:.3f}" for f in fe)
+        )
         print("| m | basis | " + " | ".join(f"mode {k + 1}" for k in range(N)) + " |")
         print("|---|---|" + "---|" * N)
         for m in MODES:

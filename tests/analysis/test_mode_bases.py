@@ -109,7 +109,8 @@ def test_one_link_held_hub_basis_is_exact(sigma):
 def test_basis_is_recorded_and_checked():
     model = _one_link(150.0, 2, "hub")
     lin = linearize(model, shafts="held")
-    assert lin.basis == "hub" and lin.as_dict()["basis"] == "hub"
+    assert lin.basis == "hub"
+    assert lin.as_dict()["basis"] == "hub"
     assert assemble_model(model.arm, model.modes).basis == "hub"  # from the modes
     assert _one_link(150.0, 2, "paper").basis == "paper"
     with pytest.raises(ParameterError, match="basis"):
