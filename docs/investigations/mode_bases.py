@@ -4,7 +4,8 @@ Table 1 arm, shafts held, sigma in {0, 150, 300, 3000, inf}: the relative error 
 the first six non-zero whole-arm frequencies with m assumed modes per link, for
 ``basis="paper"`` (MODEL.md §2) and ``basis="hub"``, against the FE arm
 (16/32 elements per link, Richardson-extrapolated). Prints the markdown tables of
-docs/validation.md, "Mode bases". Run: ``python docs/investigations/mode_bases.py`` (~1 min).
+docs/validation.md, "Mode bases".
+Run: ``python docs/investigations/mode_bases.py`` (~1 min).
 """
 
 from __future__ import annotations
