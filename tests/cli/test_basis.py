@@ -71,3 +71,18 @@ def test_linearize_records_the_basis(capsys) -> None:
     lin = linearize(model, shafts="held")
     np.testing.assert_allclose(d["frequencies_hz"], lin.frequencies_hz, rtol=1e-12)
     assert _json(capsys, [*argv, "--json"])["basis"] == "paper"
+
+
+def test_simulate_records_the_basis(capsys, tmp_path) -> None:
+    # the held release from rest stays at rest (no input): what matters here is the
+    # record of the choice in the summary and the CSV sidecar
+    out = tmp_path / "run.csv"
+    argv = ["simulate", str(ARM), "--duration", "0.01", "--shafts", "held"]
+    assert main([*argv, "--basis", "hub", "--out", str(out)]) == 0
+    assert "basis: hub" in capsys.readouterr().out
+    meta = json.loads(out.with_name("run.meta.json").read_text())
+    assert meta["basis"] == "hub"
+    assert meta["shafts"] == "held"
+    assert main([*argv, "--out", str(out)]) == 0
+    assert "basis: paper" in capsys.readouterr().out
+    assert json.loads(out.with_name("run.meta.json").read_text())["basis"] == "paper"
