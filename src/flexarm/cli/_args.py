@@ -308,7 +308,7 @@ def add_kinematics(
 
 
 #: The integrators ``--method`` chooses from.
-METHODS = ("auto", "radau", "dop853")
+METHODS = ("auto", "radau", "dop853", "modal")
 
 
 def add_integration(parser: argparse.ArgumentParser) -> None:
@@ -337,8 +337,9 @@ def add_integration(parser: argparse.ArgumentParser) -> None:
         choices=METHODS,
         default="auto",
         help="integrator: radau (implicit Radau IIA, order 5, for damped stiff arms), "
-        "dop853 (explicit, order 8) or auto (default: chosen from the damping of the "
-        "upper spectrum)",
+        "dop853 (explicit, order 8), modal (dop853 on the exactly propagated linear "
+        "modes, for undamped held arms) or auto (default: chosen from the damping of "
+        "the upper spectrum)",
     )
 
 

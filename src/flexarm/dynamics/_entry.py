@@ -43,6 +43,7 @@ __all__ = [
     "assemble",
     "bias_forces",
     "forward_dynamics",
+    "forward_dynamics_into",
     "gravity_forces",
     "joint_positions",
     "joint_positions_series",
@@ -185,3 +186,97 @@ def forward_dynamics(q, qd, u, free, params):
     g = np.zeros(N)
     assemble(q, qd, params, M, h, g, True)
     return _solve_free(M, _applied_forces(q, qd, u, h, g, params), free)
+
+
+@_cached
+def forward_dynamics_into(q, qd, u, free, params, out):
+    """:func:`forward_dynamics` written into ``out`` (N,), with one allocation.
+
+    The same equations, ``M_ff qdd_f = (Q u - h - D qd - K q - g)_f``, ``qdd = 0``
+    on held coordinates (``free[k]`` False), all NaN if ``M_ff`` is not positive
+    definite; but ``M``, ``h``, ``g`` and the right side share one workspace, the
+    free rows and columns are gathered in place into the leading block of ``M`` and
+    factorised there (Cholesky), and ``q``, ``qd``, ``out`` may be views (slices of
+    the integrator's state): no copies, no index arrays. The lean kernel of the
+    modal integrator (:mod:`flexarm.simulation.modal`).
+
+    Parameters
+    ----------
+    q, qd : ndarray, shape (N,)
+        Coordinates [rad, m] and rates [rad/s, m/s].
+    u : ndarray, shape (n,)
+        Joint torques [N m].
+    free : ndarray of bool, shape (N,)
+        Which coordinates are free.
+    params : KernelParams or ConsistentParams
+        Packed model parameters.
+    out : ndarray, shape (N,)
+        Receives ``qdd`` [rad/s^2, m/s^2].
+    """
+    N = q.shape[0]
+    ws = np.zeros(N * N + 3 * N)
+    M = ws[: N * N].reshape((N, N))
+    h = ws[N * N : N * N + N]
+    g = ws[N * N + N : N * N + 2 * N]
+    b = ws[N * N + 2 * N :]
+    assemble(q, qd, params, M, h, g, True)
+    n_u = u.shape[0]
+    nf = 0
+    for k in range(N):
+        if free[k]:
+            r = -h[k] - g[k] - params.damping_diag[k] * qd[k]
+            r -= params.stiffness_diag[k] * q[k]
+            if k < n_u:
+                r += u[k]
+            b[nf] = r
+            nf += 1
+    # gather M_ff into the leading nf x nf block, row-major: entry (s, t) goes to
+    # s nf + t <= r N + c, its source, and sources are read in increasing order, so
+    # no source is overwritten before it is read
+    flat = ws[: N * N]
+    s = 0
+    for r in range(N):
+        if free[r]:
+            t = 0
+            for c in range(N):
+                if free[c]:
+                    flat[s * nf + t] = flat[r * N + c]
+                    t += 1
+            s += 1
+    A = ws[: nf * nf].reshape((nf, nf))
+    ok = True
+    for j in range(nf):  # Cholesky, lower triangle, in place
+        d = A[j, j]
+        for k in range(j):
+            d -= A[j, k] * A[j, k]
+        if not d > 0.0:
+            ok = False
+            break
+        d = np.sqrt(d)
+        A[j, j] = d
+        for i in range(j + 1, nf):
+            v = A[i, j]
+            for k in range(j):
+                v -= A[i, k] * A[j, k]
+            A[i, j] = v / d
+    if not ok:
+        for k in range(N):
+            out[k] = np.nan
+        return
+    for i in range(nf):
+        v = b[i]
+        for k in range(i):
+            v -= A[i, k] * b[k]
+        b[i] = v / A[i, i]
+    for i in range(nf - 1, -1, -1):
+        v = b[i]
+        for k in range(i + 1, nf):
+            v -= A[k, i] * b[k]
+        b[i] = v / A[i, i]
+    s = 0
+    for k in range(N):
+        if free[k]:
+            out[k] = b[s]
+            s += 1
+        else:
+            out[k] = 0.0

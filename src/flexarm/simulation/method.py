@@ -1,10 +1,11 @@
 """Which compiled integrator runs a simulation: the methods and ``method="auto"``.
 
 The implicit Radau IIA method (:mod:`flexarm.simulation.radau`) for the stiffness
-that the high assumed modes bring, or the explicit DOP853
-(:mod:`flexarm.simulation.dop853`); :func:`choose_method` picks one from the
-linearised spectrum of the arm, :func:`arm_integrator` compiles (and caches) it
-around the arm's right-hand side.
+that the high assumed modes bring, the explicit DOP853
+(:mod:`flexarm.simulation.dop853`), or DOP853 on the linear modes propagated exactly
+(:mod:`flexarm.simulation.modal`, for undamped arms with held shafts);
+:func:`choose_method` picks one from the linearised spectrum of the arm,
+:func:`arm_integrator` compiles (and caches) it around the arm's right-hand side.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ __all__ = ["METHODS", "arm_integrator", "check_method", "choose_method"]
 
 #: Integration methods of :func:`flexarm.simulation.run` (see
 #: :func:`choose_method` for "auto").
-METHODS = ("auto", "radau", "dop853")
+METHODS = ("auto", "radau", "dop853", "modal")
 
 
 def check_method(method: object) -> str:
@@ -44,16 +45,32 @@ def check_method(method: object) -> str:
 def arm_integrator(
     method: str = "dop853", kernels: Any = None, *, driven: bool = False
 ) -> Integrator:
-    """The compiled, disk-cached integrator ("dop853" or "radau") of the arm.
+    """The compiled, disk-cached integrator ("dop853", "radau", "modal") of the arm.
 
     ``kernels``: the model's kernel module (``ArmModel.kernels``); default
     :mod:`flexarm.dynamics._entry`, the entry points of every kinematics.
     ``driven``: around the right-hand side with held shafts along a reference and
     servo loops (``_arm_rhs.driven_rhs``, its ``data`` has the drive) instead of the
     plain one.
+
+    Raises
+    ------
+    ParameterError
+        ``"modal"`` with ``driven``: the modal integrator runs free and held shafts
+        (without a reference or a servo) only.
     """
     from flexarm.dynamics import _entry
     from flexarm.simulation import _arm_rhs
+
+    if method == "modal":
+        if driven:
+            raise ParameterError(
+                "`method='modal'` runs free or held shafts only (no `theta_ref`, "
+                "servo or state feedback); use 'dop853' or 'radau'"
+            )
+        from flexarm.simulation.modal import modal_integrator
+
+        return modal_integrator()  # type: ignore[return-value]
 
     fns = _arm_rhs.compiled(_entry if kernels is None else kernels)
     rhs = fns["driven_rhs" if driven else "arm_rhs"]
@@ -76,7 +93,7 @@ def choose_method(
     kp: FloatArray | None = None,
     kd: FloatArray | None = None,
 ) -> str:
-    """The integrator ``method="auto"`` picks: ``"radau"`` or ``"dop853"``.
+    """The integrator ``method="auto"`` picks: ``"radau"``, ``"dop853"``, ``"modal"``.
 
     An explicit method must resolve the fastest modes for the whole run (its steps
     are bounded by stability), the implicit Radau IIA only while they are alive
@@ -89,6 +106,14 @@ def choose_method(
     short runs therefore get DOP853, damped arms over longer spans Radau, and so does
     a model whose linearisation is singular or not finite (the run then fails with
     a :class:`~flexarm.exceptions.SimulationError` instead of a traceback here).
+
+    Where DOP853 would run and the linearisation has neither a mode of zero
+    frequency (a free shaft: the arm swings as a mechanism, far from linear) nor a
+    damping ratio above 1 % (``-Re(lambda) <= 0.01 |lambda|``), the modal
+    integrator (:mod:`flexarm.simulation.modal`) takes it: the held, undamped arms,
+    whose motion is a near-linear oscillation it propagates exactly (measured:
+    ``benchmarks/work_precision.py``, docs/simulation.md). ``simulate`` falls back
+    to DOP853 when the shafts follow a reference or a servo.
 
     Parameters
     ----------
@@ -110,7 +135,7 @@ def choose_method(
     Returns
     -------
     str
-        ``"radau"`` or ``"dop853"``.
+        ``"radau"``, ``"dop853"`` or ``"modal"``.
     """
     idx = np.flatnonzero(free)
     if idx.size == 0:
@@ -142,4 +167,8 @@ def choose_method(
         return "dop853"
     top = w >= 0.25 * w.max()
     decay = -lam.real[top] * float(duration)
-    return "radau" if np.all(decay > 4.0 * math.log(1.0 / rtol)) else "dop853"
+    if np.all(decay > 4.0 * math.log(1.0 / rtol)):
+        return "radau"
+    rigid = bool(np.any(w <= 1e-9 * w.max()))
+    light = bool(np.all(-lam.real <= 0.01 * w))
+    return "modal" if light and not rigid else "dop853"

@@ -150,11 +150,13 @@ def simulate(
         RMS norm over the state (rad, m, rad/s, m/s).
     max_step : float
         Largest step [s].
-    method : "auto", "radau" or "dop853"
+    method : "auto", "radau", "dop853" or "modal"
         Integrator. ``"radau"``: implicit Radau IIA of order 5, L-stable, so the
         step follows the motion present rather than the highest assumed mode; much
         faster for damped stiff arms (many modes, free shafts). ``"dop853"``:
         explicit Runge-Kutta 8(5,3) (Hairer), faster for undamped or short runs.
+        ``"modal"``: DOP853 on the arm's linear modes propagated exactly
+        (:mod:`flexarm.simulation.modal`), for undamped arms with held shafts.
         ``"auto"`` (default) picks one from the linearised spectrum
         (:func:`choose_method`). Both control the same local error (``rtol``,
         ``atol``); ``Solution.method`` tells which ran.
@@ -255,10 +257,11 @@ def _resolve_method(model: Any, plan: RunPlan, rtol: float) -> str:
         r = math.nan  # the integrator reports the bad tolerance
     if not 0.0 < r < 1.0:
         return "dop853"
-    return choose_method(
+    kind = choose_method(
         model, plan.free, plan.y0[: model.n_q], plan.duration, r,
         plan.drive.kp, plan.drive.kd,
     )  # fmt: skip
+    return "dop853" if kind == "modal" and plan.drive.driven else kind
 
 
 def _run(
