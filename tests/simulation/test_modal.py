@@ -1,0 +1,140 @@
+"""The modal integrator and the lean kernel against tight references (issue 11)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flexarm.dynamics import _entry, assemble_model
+from flexarm.exceptions import ParameterError
+from flexarm.io.preset_arms import tekweme_two_link
+from flexarm.simulation import choose_method, paper_initial_state, simulate
+from flexarm.simulation.method import arm_integrator
+from flexarm.simulation.modal import modal_basis
+
+
+@pytest.fixture(scope="module")
+def undamped():
+    # Table 1 arm (MODEL.md §5), sigma = 300 N m/rad, no damping
+    return assemble_model(tekweme_two_link(stiffness=300.0), damping="none")
+
+
+@pytest.fixture(scope="module")
+def held_reference(undamped):
+    # the independent reference: DOP853 (Hairer's tableau, SciPy's step control)
+    # on the plain equations at rtol 1e-12
+    q0, qd0 = paper_initial_state(undamped)
+    kw = {"q0": q0, "qd0": qd0, "shafts": "held", "sample_rate": 50.0}
+    ref = simulate(undamped, 2.0, rtol=1e-12, atol=1e-14, method="dop853", **kw)
+    return kw, ref
+
+
+def test_modal_beats_dop853_against_a_tight_reference(undamped, held_reference):
+    # issue 11, goal 1: at the default tolerances the error against a rtol-1e-12
+    # reference is no worse than DOP853's, with fewer model evaluations
+    kw, ref = held_reference
+    modal = simulate(undamped, 2.0, method="modal", **kw)
+    dop = simulate(undamped, 2.0, method="dop853", **kw)
+    assert modal.method == "modal-numba"
+    err_modal = np.max(np.abs(modal.q - ref.q))
+    err_dop = np.max(np.abs(dop.q - ref.q))
+    assert err_modal <= err_dop
+    assert err_modal < 1e-10  # rtol 1e-8 on a 0.01 m motion
+    assert np.max(np.abs(modal.qd - ref.qd)) <= np.max(np.abs(dop.qd - ref.qd))
+    assert modal.nfev < dop.nfev
+    # the held shafts stay exactly at their angles
+    np.testing.assert_array_equal(modal.q[:2], 0.0)
+
+
+def test_modal_conserves_energy(undamped):
+    # MODEL.md §4: u = 0, D = 0 -> T + V constant (held shafts do no work)
+    q0, qd0 = paper_initial_state(undamped)
+    sol = simulate(
+        undamped, 2.0, q0=q0, qd0=qd0, shafts="held", rtol=1e-11, atol=1e-13,
+        sample_rate=200.0, method="modal",
+    )  # fmt: skip
+    e = sol.energy
+    # V0 = 1/2 q0^T K q0 (released static deflection, no kinetic energy)
+    v0 = 0.5 * q0 @ undamped.stiffness_matrix @ q0
+    assert e[0] == pytest.approx(v0, rel=1e-12)
+    assert np.max(np.abs(e - e[0])) < 1e-9 * e[0]
+    assert sol.kinetic_energy.max() > 0.3 * e[0]  # energy really moves
+
+
+def test_modal_with_free_shafts_and_a_torque_matches_dop853():
+    # a mode of zero frequency (free shafts) is left unsplit; a constant torque on
+    # joint 1 (in psi) -- the same trajectory as the tight DOP853 reference
+    arm = assemble_model(tekweme_two_link(stiffness=300.0), damping="modal:0.001")
+    q0, qd0 = paper_initial_state(arm)
+    kw = {"q0": q0, "qd0": qd0, "torque": "constant:0.02,0", "sample_rate": 20.0}
+    ref = simulate(arm, 0.5, rtol=1e-12, atol=1e-14, method="dop853", **kw)
+    sol = simulate(arm, 0.5, rtol=1e-9, atol=1e-11, method="modal", **kw)
+    assert np.max(np.abs(sol.q - ref.q)) < 1e-7
+    assert np.max(np.abs(sol.q[0])) > 1e-3  # the arm turned
+
+
+def test_modal_basis_has_the_linearised_held_frequencies(undamped):
+    # independent: eigenvalues of M0^-1 K0 on the free (modal) coordinates by
+    # numpy's general eigensolver; and the exact map to and from the modal variables
+    q0, qd0 = paper_initial_state(undamped)
+    free = undamped.free_mask((True, True))
+    basis = modal_basis(undamped.kernel_params, free, q0, 2)
+    idx = np.flatnonzero(free)
+    M0 = undamped.mass_matrix(np.zeros(undamped.n_q))[np.ix_(idx, idx)]
+    K0 = undamped.stiffness_matrix[np.ix_(idx, idx)]
+    w2 = np.sort(np.linalg.eigvals(np.linalg.solve(M0, K0)).real)
+    np.testing.assert_allclose(basis.omega**2, w2, rtol=1e-10)
+    # held Table 1 arm, sigma = 300: highest whole-arm mode about 56.7 Hz (issue 11)
+    assert basis.omega[-1] / (2 * np.pi) == pytest.approx(56.7, abs=0.1)
+    np.testing.assert_allclose(np.max(np.abs(basis.phi), axis=0), 1.0)
+    y = np.r_[q0, np.r_[0.0, 0.0, 0.3, -0.2, 0.1, 0.05]]
+    for t in (0.0, 0.37, 9.9):
+        back = basis.to_state(t, basis.to_modal(t, y))[0]
+        np.testing.assert_allclose(back, y, atol=1e-15 * 1e3)
+
+
+@pytest.mark.parametrize("held", [(False, False), (True, True), (True, False)])
+def test_lean_kernel_equals_forward_dynamics(undamped, held):
+    # forward_dynamics_into: the same equations as forward_dynamics (Cholesky of
+    # the free block with index arrays), and as numpy's solve of M_ff qdd_f = f_f
+    rng = np.random.default_rng(7)
+    N = undamped.n_q
+    free = undamped.free_mask(held)
+    p = undamped.kernel_params
+    for _ in range(5):
+        q = rng.normal(scale=0.05, size=N)
+        qd = rng.normal(scale=0.5, size=N)
+        u = rng.normal(size=2)
+        a = _entry.forward_dynamics(q, qd, u, free, p)
+        out = np.empty(N)
+        _entry.forward_dynamics_into(q, qd, u, free, p, out)
+        np.testing.assert_allclose(out, a, rtol=1e-12, atol=1e-12 * np.abs(a).max())
+        M, h, g = _entry.model_terms(q, qd, p)
+        f = np.r_[u, np.zeros(N - 2)] - h - g - p.stiffness_diag * q
+        f -= p.damping_diag * qd
+        idx = np.flatnonzero(free)
+        x = np.linalg.solve(M[np.ix_(idx, idx)], f[idx])
+        np.testing.assert_allclose(out[idx], x, rtol=1e-10, atol=1e-10)
+        assert np.all(out[~free] == 0.0)
+
+
+def test_auto_takes_modal_only_for_held_lightly_damped_arms(undamped):
+    q0 = paper_initial_state(undamped)[0]
+    held = undamped.free_mask((True, True))
+    assert choose_method(undamped, held, q0, 10.0, 1e-8) == "modal"
+    # free massless shafts: two modes of zero frequency, the arm swings as a
+    # mechanism far from its linearisation -> DOP853
+    assert choose_method(undamped, undamped.free_mask(), q0, 10.0, 1e-8) == "dop853"
+    damped = assemble_model(tekweme_two_link(stiffness=300.0), damping="modal:0.05")
+    assert choose_method(damped, held, q0, 0.1, 1e-8) == "dop853"
+    sol = simulate(undamped, 0.05, q0=q0, shafts="held")
+    assert sol.method == "modal-numba"
+    # with a reference for the held shafts the driven equations run: DOP853
+    ref = simulate(undamped, 0.05, q0=q0, shafts="held", theta_ref=[0.0, 0.0])
+    assert ref.method == "dop853-numba"
+    np.testing.assert_allclose(ref.q, sol.q, atol=1e-9)
+
+
+def test_modal_refuses_driven_runs():
+    with pytest.raises(ParameterError, match="modal"):
+        arm_integrator("modal", driven=True)
