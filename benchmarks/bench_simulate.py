@@ -8,7 +8,9 @@
 (b) 5 links x 5 modes, 10 s;
 (c) cost per simulated second for n = 1..6 links and m = 1..6 modes;
 (d) the whole ``flexarm simulate`` command for 10 s of the paper's scenario in a
-    fresh process, with a warm numba cache and with an empty one.
+    fresh process, with a warm numba cache and with an empty one;
+(f) issue 11's goals 1, 3 and 4 (goal 2: ``benchmarks/work_precision.py``), each
+    figure beside its goal, the ratios against baselines run in the same process.
 
 Not a test: wall times depend on the machine and its load; each figure is the best
 of a few repeats after a warm-up (compilation, cache loading).
@@ -31,7 +33,7 @@ import numpy as np
 from flexarm.description import ArmDescription, FlexibleLink, Joint, TipPayload
 from flexarm.dynamics import _entry, _kernels, assemble_model
 from flexarm.io.preset_arms import preset_path, tekweme_two_link
-from flexarm.simulation import paper_initial_state, simulate
+from flexarm.simulation import choose_method, paper_initial_state, simulate
 
 RTOL, ATOL, RATE = 1e-8, 1e-10, 500.0
 
@@ -259,3 +261,164 @@ def bench_d() -> list[str]:
         cold = _cli(env_cold)
     lines.append(f"  empty numba cache: {cold:6.2f} s (compiles every kernel)")
     return lines
+
+
+# ---------------------------------------------------------------- issue 11, goals 1-4
+def _kernel_cost(model, free, repeats: int = 7, n: int = 20000) -> dict[str, float]:
+    """Wall time [us] per evaluation of the kernels, in a compiled loop (min of N)."""
+    import numba
+
+    fd = _entry.forward_dynamics
+    fi = _entry.forward_dynamics_into
+
+    @numba.njit
+    def loop_fd(q, qd, u, fr, p, k):  # pragma: no cover - compiled
+        s = 0.0
+        for _ in range(k):
+            q[-1] += 1e-12
+            s += fd(q, qd, u, fr, p)[-1]
+        return s
+
+    @numba.njit
+    def loop_into(q, qd, u, fr, p, k):  # pragma: no cover - compiled
+        s = 0.0
+        out = np.empty(q.shape[0])
+        for _ in range(k):
+            q[-1] += 1e-12
+            fi(q, qd, u, fr, p, out)
+            s += out[-1]
+        return s
+
+    q0, _ = paper_initial_state(model)
+    qd = np.full(model.n_q, 0.1)
+    u = np.zeros(model.n_links)
+    p = model.kernel_params
+    best = {"forward_dynamics": math.inf, "forward_dynamics_into": math.inf}
+    for loop in (loop_fd, loop_into):  # compile
+        loop(q0.copy(), qd, u, free, p, 10)
+    for _ in range(repeats):  # interleaved, so that load changes hit both alike
+        for name, loop in (
+            ("forward_dynamics", loop_fd), ("forward_dynamics_into", loop_into)
+        ):  # fmt: skip
+            t0 = time.perf_counter()
+            loop(q0.copy(), qd, u, free, p, n)
+            best[name] = min(best[name], (time.perf_counter() - t0) / n * 1e6)
+    return best
+
+
+def _cli_wall(duration: float, shafts: str, out: str) -> float:
+    """Wall time [s] of ``flexarm simulate`` (paper scenario, undamped) in a process."""
+    exe = shutil.which("flexarm")
+    code = "import sys; from flexarm.cli import main; sys.exit(main())"
+    prefix = [exe] if exe else [sys.executable, "-c", code]
+    cmd = [
+        *prefix, "simulate", preset_path("tekweme_two_link"), "--duration",
+        f"{duration:g}", "--scenario", "paper", "--stiffness", "300", "--damping",
+        "none", "--shafts", shafts, "--sample-rate", "10", "--out", out,
+    ]  # fmt: skip
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True)
+    return time.perf_counter() - t0
+
+
+def bench_f(baseline_python: bool = True) -> list[str]:
+    """(f) issue 11: each goal's figure beside its goal, ratios from this process."""
+    lines = [
+        "(f) issue 11 goals; Table 1 arm, sigma = 300, 2 x 2 modes, paper scenario, "
+        "NO damping, 10 s, rtol 1e-8, atol 1e-10, 10 Hz output"
+    ]
+    model = paper_model(damping="none")
+    q0, qd0 = paper_initial_state(model)
+    te = np.linspace(0.0, 10.0, 101)
+    py_fd = python_forward_dynamics()
+    for shafts in ("held", "free"):
+        kw = {"q0": q0, "qd0": qd0, "shafts": shafts, "t_eval": te}
+        ref = simulate(model, 10.0, rtol=1e-12, atol=1e-14, method="dop853", **kw)
+        runs = {}
+        for method in ("auto", "dop853"):
+            wall, sol = best_of(
+                lambda m=method, k=kw: simulate(model, 10.0, method=m, **k), repeats=5
+            )
+            runs[method] = (wall, sol)
+        wall, sol = runs["auto"]
+        err = np.max(np.abs(sol.q - ref.q))
+        d_wall, d_sol = runs["dop853"]
+        lines.append(
+            f"  goal 1, {shafts}: auto ({sol.method}) {wall * 1e3:7.1f} ms, "
+            f"{sol.nfev} evaluations, error {err:.1e} vs rtol-1e-12 reference "
+            f"(goal <= 20 ms); compiled dop853 {d_wall * 1e3:.1f} ms, {d_sol.nfev} "
+            f"evaluations: auto {d_wall / wall:.2f}x faster"
+        )
+        sp = scipy_baseline_te(
+            model, q0, qd0, shafts, te, _entry.forward_dynamics, "DOP853"
+        )
+        sp_err = np.max(np.abs(sp["q"] - ref.q))
+        lines.append(
+            f"          SciPy DOP853 + jitted kernel, same tolerances: error "
+            f"{sp_err:.1e} (goal, ours no worse: "
+            f"{'met' if err <= sp_err else 'NOT met'}), {sp['wall']:.2f} s"
+        )
+        if baseline_python:
+            base = scipy_baseline_te(model, q0, qd0, shafts, te, py_fd, "RK45")
+            lines.append(
+                f"          baseline SciPy RK45 + NumPy RHS {base['wall']:.1f} s "
+                f"({base['nfev']} evaluations): ratio {base['wall'] / wall:.0f}x "
+                "(goal >= 500x)"
+            )
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "run.csv")
+            _cli_wall(1.0, shafts, out)  # warm the cache
+            short = min(_cli_wall(1.0, shafts, out) for _ in range(3))
+            long = min(_cli_wall(11.0, shafts, out) for _ in range(3))
+        lines.append(
+            f"          `flexarm simulate --sample-rate 10 --out F`: marginal cost of "
+            f"10 s simulated {(long - short) * 1e3:.0f} ms (11 s run {long:.2f} s, "
+            f"1 s run {short:.2f} s)"
+        )
+    for label, mdl in (("2 x 2", model), ("5 x 5", assemble_model(chain_arm(5, 5)))):
+        for shafts in ("held", "free"):
+            free = mdl.free_mask((shafts == "held",) * mdl.n_links)
+            cost = _kernel_cost(mdl, free)
+            goal = 0.5 if label == "2 x 2" else 3.0
+            lines.append(
+                f"  goal 3, {label}, {shafts}: forward_dynamics "
+                f"{cost['forward_dynamics']:.2f} us, forward_dynamics_into (lean) "
+                f"{cost['forward_dynamics_into']:.2f} us per evaluation "
+                f"({cost['forward_dynamics'] / cost['forward_dynamics_into']:.2f}x; "
+                f"goal <= {goal:g} us)"
+            )
+    lines.append(
+        "  goal 2: python benchmarks/work_precision.py "
+        "(docs/figures/work_precision.png)"
+    )
+    held = model.free_mask((True, True))
+    lines.append(
+        "  goal 4: auto picks "
+        f"{choose_method(model, held, q0, 10.0, 1e-8)} (held, undamped), "
+        f"{choose_method(model, model.free_mask(), q0, 10.0, 1e-8)} (free, undamped), "
+        f"{choose_method(paper_model(), held, q0, 10.0, 1e-8)} (held, paper damping)"
+    )
+    return lines
+
+
+def scipy_baseline_te(model, q0, qd0, shafts: str, te, kernel, method: str) -> dict:
+    """:func:`scipy_baseline` sampled at ``te`` (rtol 1e-8, atol 1e-10): q samples."""
+    from scipy.integrate import solve_ivp
+
+    N = model.n_q
+    free = model.free_mask((shafts == "held",) * model.n_links)
+    p = model.kernel_params
+    u = np.zeros(model.n_links)
+    counter = [0]
+
+    def rhs(t, y):
+        counter[0] += 1
+        q, qd = y[:N].copy(), y[N:].copy()
+        return np.concatenate([qd, kernel(q, qd, u, free, p)])
+
+    t0 = time.perf_counter()
+    sol = solve_ivp(
+        rhs, (0.0, float(te[-1])), np.r_[q0, qd0], method=method, t_eval=te,
+        rtol=RTOL, atol=ATOL,
+    )  # fmt: skip
+    return {"wall": time.perf_counter() - t0, "nfev": sol.nfev, "q": sol.y[:N]}

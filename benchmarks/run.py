@@ -3,11 +3,13 @@
 Usage::
 
     python benchmarks/run.py            # (a) .. (e), a few minutes
+    python benchmarks/run.py f          # issue 11's goals (with the RK45 baseline)
     python benchmarks/run.py a b        # a subset
     python benchmarks/run.py --no-python-baseline   # skip the slow pure-Python RHS
 
 See ``benchmarks/bench_simulate.py`` (a-d) and ``benchmarks/bench_control.py`` (e,
-the compiled servo loop against a Python callback) for what each item measures; the
+the compiled servo loop against a Python callback; f, issue 11's goals) for what
+each item measures; the
 figures of the last run are in ``docs/simulation.md``.
 """
 
@@ -43,6 +45,7 @@ def main(argv: list[str]) -> int:
         "c": bs.bench_c,
         "d": bs.bench_d,
         "e": bc.bench_e,
+        "f": lambda: bs.bench_f(python_baseline),
     }
     for item in items:
         t0 = time.perf_counter()

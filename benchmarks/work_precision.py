@@ -1,9 +1,11 @@
-"""Work-precision diagram: error against wall time, flexarm against SciPy (issue 11, goal 2).
+"""Work-precision diagram: error against wall time, flexarm against SciPy.
+
+Issue 11, goal 2.
 
 Usage::
 
     python benchmarks/work_precision.py            # the figure, ~10-30 min
-    python benchmarks/work_precision.py --fast     # smoke run: 2 tolerances, short spans
+    python benchmarks/work_precision.py --fast     # smoke run, 2 tolerances
 
 Cases (MODEL.md §5): the Table 1 arm (sigma = 300, 2 x 2 modes) in the paper's
 scenario, shafts held and free, undamped and with the paper's damping, over
@@ -15,7 +17,8 @@ compiled ``auto``, ``dop853``, ``radau``, ``modal`` (held shafts); SciPy's
 ``solve_ivp`` RK45, DOP853 and Radau with the plain NumPy right-hand side (the
 kernels' ``py_func``, the baseline) and with the jitted kernel. flexarm times are the
 best of 3 after a warm-up; SciPy's single runs, skipped at tighter tolerances once a
-run reached ``BUDGET`` s (such a run is stopped there and not drawn). The ratio "ahead" is, for each baseline point, its wall
+run reached ``BUDGET`` s (such a run is stopped there and not drawn). The ratio
+"ahead" is, for each baseline point, its wall
 time over flexarm ``auto``'s at the same error (log-log interpolation; points more
 accurate than every ``auto`` run compare with its most accurate one).
 
@@ -32,16 +35,16 @@ from pathlib import Path
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
+import bench_simulate as bs
 import numpy as np
 
-import bench_simulate as bs
 from flexarm.dynamics import _entry, assemble_model
 from flexarm.simulation import paper_initial_state, simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 FIGURE = ROOT / "docs" / "figures" / "work_precision.png"
 DURATION = 2.0  # [s] of the paper's scenario
-BUDGET = 60.0  # [s] per SciPy run: stopped there, tighter tolerances skipped
+BUDGET = 30.0  # [s] per SciPy run: stopped there, tighter tolerances skipped
 RATE = 50.0  # [Hz] samples the error is measured at
 
 
@@ -54,7 +57,9 @@ def cases(fast: bool) -> list[tuple[str, object, str, float]]:
         for shafts in ("held", "free"):
             out.append((f"Table 1 arm, {shafts}, damping {damping}", model, shafts, T))
     chain = assemble_model(bs.chain_arm(5, 5), damping="paper")
-    out.append(("5 x 5 chain, held, paper damping", chain, "held", 0.1 if fast else 1.0))
+    out.append(
+        ("5 x 5 chain, held, paper damping", chain, "held", 0.1 if fast else 1.0)
+    )
     return out
 
 
@@ -128,7 +133,7 @@ def main(argv: list[str]) -> int:
     results = {}
     for label, model, shafts, T in cases(fast):
         q0, qd0 = paper_initial_state(model)
-        te = np.linspace(0.0, T, int(round(T * RATE)) + 1)
+        te = np.linspace(0.0, T, round(T * RATE) + 1)
         damped = model.damping != "none"
         ref = simulate(
             model, T, q0=q0, qd0=qd0, shafts=shafts, rtol=1e-12, atol=1e-14,
@@ -150,22 +155,27 @@ def main(argv: list[str]) -> int:
             for meth in ("RK45", "DOP853", "Radau"):
                 pts = []
                 for rtol in tols:
-                    wall, q = scipy_run(model, shafts, T, q0, qd0, te, meth, rtol, kernel)
+                    wall, q = scipy_run(
+                        model, shafts, T, q0, qd0, te, meth, rtol, kernel
+                    )
                     if q is not None:
                         err = float(np.max(np.abs(q - ref)))
                         pts.append((err, wall))
                         print(f"  SciPy {meth:6s} + {kname:6s} rtol {rtol:7.0e}: error "
                               f"{err:9.2e}, {wall:9.3f} s", flush=True)  # fmt: skip
                     if wall > BUDGET:
-                        print(f"  SciPy {meth} + {kname}: over {BUDGET:g} s, tighter "
-                              "tolerances skipped", flush=True)
+                        print(
+                            f"  SciPy {meth} + {kname}: over {BUDGET:g} s, tighter "
+                            "tolerances skipped",
+                            flush=True,
+                        )
                         break
                 curves[f"SciPy {meth} + {kname}"] = pts
         base_np = [pt for k, v in curves.items() if k.endswith("NumPy") for pt in v]
         base_jit = [pt for k, v in curves.items() if k.endswith("jitted") for pt in v]
         r_np = ahead(base_np, curves["flexarm auto"])
         r_jit = ahead(base_jit, curves["flexarm auto"])
-        print(f"  => flexarm auto ahead of SciPy + NumPy RHS by at least {r_np:.0f}x at "
+        print(f"  => flexarm auto ahead of SciPy + NumPy RHS by >= {r_np:.0f}x at "
               f"every accuracy (goal 100x); of SciPy + jitted kernel by {r_jit:.1f}x",
               flush=True)  # fmt: skip
         results[label] = (curves, r_np, r_jit, T)
@@ -182,11 +192,13 @@ def draw(results: dict) -> None:
 
     fig, axes = plt.subplots(2, 3, figsize=(12, 7), constrained_layout=True)
     styles = {"flexarm": "-o", "SciPy": "--s"}
-    for ax, (label, (curves, r_np, r_jit, T)) in zip(axes.flat, results.items()):
+    for ax, (label, (curves, r_np, r_jit, T)) in zip(
+        axes.flat, results.items(), strict=False
+    ):
         for name, pts in curves.items():
             if not pts:
                 continue
-            e, w = zip(*pts)
+            e, w = zip(*pts, strict=True)
             style = styles[name.split()[0]]
             alpha = 0.5 if name.endswith("jitted") else 1.0
             ax.loglog(w, e, style, ms=3, lw=1, label=name, alpha=alpha)

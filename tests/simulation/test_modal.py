@@ -76,7 +76,7 @@ def test_modal_with_free_shafts_and_a_torque_matches_dop853():
 def test_modal_basis_has_the_linearised_held_frequencies(undamped):
     # independent: eigenvalues of M0^-1 K0 on the free (modal) coordinates by
     # numpy's general eigensolver; and the exact map to and from the modal variables
-    q0, qd0 = paper_initial_state(undamped)
+    q0 = paper_initial_state(undamped)[0]
     free = undamped.free_mask((True, True))
     basis = modal_basis(undamped.kernel_params, free, q0, 2)
     idx = np.flatnonzero(free)

@@ -102,6 +102,17 @@ for _type, _kernel in _ASSEMBLERS.items():
     _overload_assembler(_type, _kernel)
 
 
+def _cached_inline(func: Any) -> Any:
+    """:func:`_cached`, and inlined (numba IR) into its jitted callers.
+
+    Each call of a separately compiled function passing the packed parameters
+    takes and releases a reference on each of their ~20 arrays; inlined, the
+    caller's unpacking serves.
+    """
+    func.__qualname__ = f"{func.__qualname__}_{_KEY}"
+    return numba.njit(cache=True, inline="always")(func)
+
+
 @_cached
 def mass_matrix(q, params):
     """Mass matrix ``M(q)`` [kg, kg m, kg m^2], shape (N, N), of (21).
@@ -188,7 +199,7 @@ def forward_dynamics(q, qd, u, free, params):
     return _solve_free(M, _applied_forces(q, qd, u, h, g, params), free)
 
 
-@_cached
+@_cached_inline
 def forward_dynamics_into(q, qd, u, free, params, out):
     """:func:`forward_dynamics` written into ``out`` (N,), with one allocation.
 

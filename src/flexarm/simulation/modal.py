@@ -31,8 +31,9 @@ When it pays (measured, ``benchmarks/work_precision.py``): held shafts, no or li
 damping — the Table 1 arm held, undamped, 2 s at rtol 1e-8: 10 645 evaluations and an
 error of 4e-12 against a rtol-1e-12 reference, against 15 409 and 2e-10 for DOP853.
 With free massless shafts the remainder is large (a fifth of the linear forces: the
-arm swings as a mechanism) and it gains nothing; :func:`~flexarm.simulation.method.choose_method`
-takes it only when the linearisation has no zero and no damped mode.
+arm swings as a mechanism) and it gains nothing;
+:func:`~flexarm.simulation.method.choose_method` takes it only when the
+linearisation has no zero and no damped mode.
 """
 
 from __future__ import annotations
@@ -124,13 +125,18 @@ def forward_dynamics_into(q, qd, u, free, params, out):  # pragma: no cover
 @cache
 def _compiled_rhs() -> tuple[Any, tuple[str, ...]]:
     """The jitted, disk-cached :func:`modal_rhs` and the files it depends on."""
+    import numba
+
     from flexarm.dynamics import _entry
-    from flexarm.simulation._jit import clone, jit_cached
+    from flexarm.simulation._jit import _fingerprint, clone
 
     deps = tuple(dict.fromkeys((*_entry.SOURCES, __file__)))
     glb = dict(globals())
     glb["forward_dynamics_into"] = _entry.forward_dynamics_into
-    return jit_cached(clone(modal_rhs, glb, "entry"), depends=deps), deps
+    # inlined into the integrator's stages: the packed parameters are unpacked
+    # once per step routine, not taken and released per evaluation
+    fn = clone(modal_rhs, glb, f"entry_{_fingerprint(modal_rhs, deps)}")
+    return numba.njit(cache=True, inline="always")(fn), deps
 
 
 # ---------------------------------------------------------------- the basis
@@ -184,7 +190,7 @@ class ModalBasis:
         return y
 
     def _flow(self, t: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Entries ``cos wt``, ``sin(wt)/w``, ``-w sin wt`` of ``R(t)`` (identity at w = 0)."""
+        """``cos wt``, ``sin(wt)/w``, ``-w sin wt`` of ``R(t)`` (identity at w = 0)."""
         w = self.omega
         pos = w > 0.0
         c = np.where(pos, np.cos(w * t), 1.0)
@@ -193,7 +199,9 @@ class ModalBasis:
         return c, s_w, -w * s
 
 
-def modal_basis(params: Any, free: np.ndarray, q0: FloatArray, n_links: int) -> ModalBasis:
+def modal_basis(
+    params: Any, free: np.ndarray, q0: FloatArray, n_links: int
+) -> ModalBasis:
     """The modes of ``K0 Phi = M0 Phi Omega^2`` on the free coordinates.
 
     ``M0 = M(q*)``, ``K0 = K`` on the free coordinates, ``q*`` = ``q0`` with every
