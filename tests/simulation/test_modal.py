@@ -44,6 +44,9 @@ def test_modal_beats_dop853_against_a_tight_reference(undamped, held_reference):
     assert modal.nfev < dop.nfev
     # the held shafts stay exactly at their angles
     np.testing.assert_array_equal(modal.q[:2], 0.0)
+    # the first sample is the initial state itself
+    np.testing.assert_array_equal(modal.q[:, 0], kw["q0"])
+    np.testing.assert_array_equal(modal.qd[:, 0], kw["qd0"])
 
 
 def test_modal_conserves_energy(undamped):

@@ -272,9 +272,11 @@ class ModalIntegrator:
         v0 = basis.to_modal(t0, y)
         extra = (basis.q_ref, basis.idx, basis.phi, basis.phi_inv, basis.omega)
         res = self._inner.run(te, v0, data=(*tuple(data), *extra), **kwargs)
+        samples = basis.to_state(res.t, res.y)
+        samples[res.t == t0] = y  # the initial state itself, not its round trip
         return dataclasses.replace(
             res,
-            y=basis.to_state(res.t, res.y),
+            y=samples,
             y_reached=basis.to_state(res.t_reached, res.y_reached)[0],
         )
 
