@@ -6,6 +6,7 @@ Usage::
 
     python benchmarks/work_precision.py            # the figure, ~10-30 min
     python benchmarks/work_precision.py --fast     # smoke run, 2 tolerances
+    python benchmarks/work_precision.py --resume=LOG   # cases done in LOG reused
 
 Cases (MODEL.md §5): the Table 1 arm (sigma = 300, 2 x 2 modes) in the paper's
 scenario, shafts held and free, undamped and with the paper's damping, over
@@ -128,10 +129,16 @@ def ahead(base: list, ours: list) -> float:
 def main(argv: list[str]) -> int:
     """Measure, print and draw; return 0."""
     fast = "--fast" in argv
+    resume = next((a.split("=", 1)[1] for a in argv if a.startswith("--resume=")), "")
+    done = parse_log(Path(resume).read_text()) if resume else {}
     tols = [1e-4, 1e-7] if fast else [10.0**-k for k in range(3, 11)]
     py_fd = bs.python_forward_dynamics()
     results = {}
     for label, model, shafts, T in cases(fast):
+        if label in done:
+            results[label] = done[label]
+            print(f"{label}: from {resume}", flush=True)
+            continue
         q0, qd0 = paper_initial_state(model)
         te = np.linspace(0.0, T, round(T * RATE) + 1)
         damped = model.damping != "none"
@@ -141,7 +148,11 @@ def main(argv: list[str]) -> int:
         ).q  # fmt: skip
         print(f"{label}, {T:g} s", flush=True)
         curves: dict[str, list[tuple[float, float]]] = {}
-        methods = ["auto", "dop853", "radau"] + (["modal"] if shafts == "held" else [])
+        # modal: the held, undamped arm it is made for (damped many-mode arms are
+        # stiff for it, as for DOP853: 15 s for the 5 x 5 chain at rtol 1e-3)
+        methods = ["auto", "dop853", "radau"]
+        if shafts == "held" and not damped:
+            methods.append("modal")
         for meth in methods:
             pts = []
             for rtol in tols:
@@ -181,6 +192,41 @@ def main(argv: list[str]) -> int:
         results[label] = (curves, r_np, r_jit, T)
     draw(results)
     return 0
+
+
+def parse_log(text: str) -> dict:
+    """The results of the cases completed in a printed log of :func:`main`.
+
+    ``--resume=LOG`` takes them from there instead of measuring them again.
+    """
+    import re
+
+    results: dict = {}
+    label, T, curves = None, 0.0, {}
+    for line in text.splitlines():
+        head = re.match(r"^(\S.*), ([\d.]+) s$", line)
+        if head:
+            label, T, curves = head.group(1), float(head.group(2)), {}
+            continue
+        pt = re.match(
+            r"^  (flexarm|SciPy) (\S+)\s+(?:\(\S+\s*\)|\+ (\S+))\s+rtol\s+\S+: "
+            r"error\s+(\S+),\s+(\S+) (ms|s)$",
+            line,
+        )
+        if pt and label:
+            tool, meth, kern, err, wall, unit = pt.groups()
+            name = f"flexarm {meth}" if tool == "flexarm" else f"SciPy {meth} + {kern}"
+            w = float(wall) * (1e-3 if unit == "ms" else 1.0)
+            curves.setdefault(name, []).append((float(err), w))
+            continue
+        end = re.match(r"^  => .* by >= (\S+)x .* by (\S+)x", line) or re.match(
+            r"^  => .* by at least (\S+)x .* by (\S+)x", line
+        )
+        if end and label:
+            r_np, r_jit = (float(g) for g in end.groups())
+            results[label] = (curves, r_np, r_jit, T)
+            label = None
+    return results
 
 
 def draw(results: dict) -> None:
