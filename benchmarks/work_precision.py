@@ -238,6 +238,9 @@ def draw(results: dict) -> None:
 
     fig, axes = plt.subplots(2, 3, figsize=(12, 7), constrained_layout=True)
     styles = {"flexarm": "-o", "SciPy": "--s"}
+    names = sorted({n for curves, *_ in results.values() for n in curves})
+    colours = {n: f"C{k}" for k, n in enumerate(names)}  # the same in every panel
+    handles = {}
     for ax, (label, (curves, r_np, r_jit, T)) in zip(
         axes.flat, results.items(), strict=False
     ):
@@ -247,16 +250,23 @@ def draw(results: dict) -> None:
             e, w = zip(*pts, strict=True)
             style = styles[name.split()[0]]
             alpha = 0.5 if name.endswith("jitted") else 1.0
-            ax.loglog(w, e, style, ms=3, lw=1, label=name, alpha=alpha)
+            (line,) = ax.loglog(
+                w, e, style, ms=3, lw=1, label=name, alpha=alpha, color=colours[name]
+            )
+            handles.setdefault(name, line)
         ax.set_title(f"{label}, {T:g} s\nahead of NumPy >= {r_np:.0f}x, "
                      f"of jitted {r_jit:.1f}x", fontsize=8)  # fmt: skip
         ax.set_xlabel("wall time [s]", fontsize=8)
         ax.set_ylabel("max |q - q_ref| [rad, m]", fontsize=8)
         ax.tick_params(labelsize=7)
         ax.grid(True, which="major", lw=0.3)
-    handles, labels = axes.flat[0].get_legend_handles_labels()
     axes.flat[-1].axis("off")
-    axes.flat[-1].legend(handles, labels, loc="center", fontsize=8)
+    axes.flat[-1].legend(
+        [handles[n] for n in names if n in handles],
+        [n for n in names if n in handles],
+        loc="center",
+        fontsize=8,
+    )
     FIGURE.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(FIGURE, dpi=72)
     print(f"wrote {FIGURE}")
