@@ -3,13 +3,15 @@
 Usage::
 
     python benchmarks/run.py            # (a) .. (f), memory, batch
+    python benchmarks/run.py goals      # issue 11's goals 1-4 (with the RK45 baseline)
     python benchmarks/run.py a b        # a subset
     python benchmarks/run.py --no-python-baseline   # skip the slow pure-Python RHS
     python benchmarks/run.py memory --memory-durations=1e3,1e4   # goal 6 (minutes)
     python benchmarks/run.py batch      # goal 7
 
 See ``benchmarks/bench_simulate.py`` (a-d) and ``benchmarks/bench_control.py`` (e,
-the compiled servo loop against a Python callback), ``benchmarks/bench_sweep.py``
+the compiled servo loop against a Python callback; goals: issue 11's goals 1-4),
+``benchmarks/bench_sweep.py``
 (f, sweep points per second with 1 and 2 workers), ``benchmarks/bench_memory.py``
 (memory: peak RSS of long streamed runs, issue 11 goal 6) and
 ``benchmarks/bench_batch.py`` (batch: ``simulate_many`` against a loop of single
@@ -59,6 +61,7 @@ def main(argv: list[str]) -> int:
         "d": bs.bench_d,
         "e": bc.bench_e,
         "f": bw.bench_f,
+        "goals": lambda: bs.bench_f(python_baseline),
         "memory": lambda: bm.bench_memory(durations),
         "batch": bb.bench_batch,
     }
