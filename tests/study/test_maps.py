@@ -120,3 +120,18 @@ def test_dimensionless_maps_writes_its_files(tmp_path):
 def test_bad_input(kwargs, field):
     with pytest.raises(ParameterError, match=rf"`{field}`"):
         whole_arm_ratio(**kwargs)
+
+
+def test_the_maps_report_each_step(tmp_path):
+    from flexarm.study.maps import dimensionless_maps
+
+    steps: list[str] = []
+    result = dimensionless_maps(
+        tmp_path, modes=1, points=2, j=(0.0,), progress=steps.append
+    )
+    assert steps == [
+        "link map beta l(s, mu, j, c)",
+        "whole-arm ratio f(sigma)/f(inf)",
+        "files and figures",
+    ]
+    assert all(p.exists() for p in result.files.values())

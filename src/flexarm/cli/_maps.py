@@ -80,11 +80,19 @@ def add_args(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``flexarm maps``; return the exit status."""
     require_xarray()  # before the work: a missing extra is one line, exit 2
+    from flexarm.simulation.progress import StepProgress
     from flexarm.study.maps import dimensionless_maps
 
+    bar = StepProgress("maps")  # stderr, a terminal only, after 1 s
     result = dimensionless_maps(
-        args.out, modes=args.modes, points=args.points, j=args.j, c=args.c
+        args.out,
+        modes=args.modes,
+        points=args.points,
+        j=args.j,
+        c=args.c,
+        progress=bar,
     )
+    bar.close()
     summary = result.summary()
     if args.json:
         print(json.dumps(summary))

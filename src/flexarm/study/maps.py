@@ -19,7 +19,7 @@ figures of ``flexarm maps``.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -351,6 +351,7 @@ def dimensionless_maps(
     j: ArrayLike = (0.0, 0.1, 0.5),
     c: ArrayLike = (0.0,),
     arm: ArmDescription | None = None,
+    progress: Callable[[str], object] | None = None,
 ) -> MapsResult:
     """Compute both maps and write ``beta_l.nc``, ``whole_arm_ratio.nc``,
     ``beta_l.png`` and ``whole_arm_ratio.png`` into directory ``out``.
@@ -368,6 +369,9 @@ def dimensionless_maps(
         Tip ratio axes of the link map (``mu`` default ``linspace(0, 2, points)``).
     arm : ArmDescription, optional
         The whole arm; default Table 1's.
+    progress : callable, optional
+        Called with the name of each step as it begins (the CLI draws it on a
+        terminal).
 
     Returns
     -------
@@ -376,8 +380,12 @@ def dimensionless_maps(
     k = mode_count("modes", modes)
     n = _points(points)
     mu_ax = np.linspace(0.0, 2.0, n) if mu is None else mu
+    step = progress if progress is not None else (lambda message: None)
+    step("link map beta l(s, mu, j, c)")
     link = beta_l_map(default_s_grid(n), mu_ax, j, c, n_modes=k)
+    step("whole-arm ratio f(sigma)/f(inf)")
     ratio = whole_arm_ratio(arm, default_sigma_grid(n), modes=k)
+    step("files and figures")
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     files = {
