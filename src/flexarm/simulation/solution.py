@@ -538,8 +538,9 @@ class Solution:
         self, n_samples: int, t_end: float, extremes: tuple[float, float, float] | None
     ) -> str:
         """:meth:`summary` of a run of ``n_samples`` samples to ``t_end`` [s] whose
-        settings and counts are this one's; ``extremes`` = (max |tip deflection| [m],
-        first and last energy [J]), None without samples (a streamed run's summary)."""
+        settings and counts are this one's; ``extremes`` = (the largest tip deflection
+        magnitude [m], first and last energy [J]), None without samples (a streamed
+        run's summary)."""
         sig = ", ".join(
             "inf" if math.isinf(s) else f"{s:g}" for s in self.model.joint_stiffness
         )
