@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 
 from flexarm._typing import ArrayLike, FloatArray
-from flexarm.simulation._base import IntegrationResult
+from flexarm.simulation._base import IntegrationResult, SampleGrid
 
 __all__ = ["ModalBasis", "ModalIntegrator", "modal_basis", "modal_integrator"]
 
@@ -176,9 +176,11 @@ class ModalBasis:
     def to_state(self, t: ArrayLike, v: FloatArray) -> FloatArray:
         """The states ``[q, qd]`` (n_t, 2 N) of modal variables ``v`` (n_t, 2 nf)."""
         tt = np.asarray(t, dtype=float).reshape(-1, 1)
-        v = np.asarray(v, dtype=float).reshape(tt.shape[0], -1)
         nf = self.idx.size
         N = self.q_ref.size
+        if tt.shape[0] == 0:  # a streamed run keeps no samples of its own
+            return np.zeros((0, 2 * N))
+        v = np.asarray(v, dtype=float).reshape(tt.shape[0], -1)
         c, s_w, w_s = self._flow(tt)
         a, b = v[:, :nf], v[:, nf:]
         eta = c * a + s_w * b
@@ -259,24 +261,45 @@ class ModalIntegrator:
         self._n_links = n_links
 
     def run(
-        self, t_eval: ArrayLike, y0: ArrayLike, *, data: Any, **kwargs: Any
+        self,
+        t_eval: ArrayLike | SampleGrid,
+        y0: ArrayLike,
+        *,
+        data: Any,
+        **kwargs: Any,
     ) -> IntegrationResult:
-        """Integrate from ``y0`` (2 N,) and sample at ``t_eval`` (see the class)."""
+        """Integrate from ``y0`` (2 N,) and sample at ``t_eval`` (see the class).
+
+        ``t_eval`` may be a :class:`~flexarm.simulation._base.SampleGrid`, and
+        streamed blocks (``on_block``) are handed over in the physical state too.
+        """
         params, free = data[0], data[1]
         y = np.asarray(y0, dtype=float).ravel()
-        te = np.asarray(t_eval, dtype=float).ravel()
         span = kwargs.get("t_span")
-        t0 = float(te[0]) if span is None else float(span[0])
+        if span is not None:
+            t0 = float(span[0])
+        elif isinstance(t_eval, SampleGrid):
+            t0 = t_eval.first()
+        else:
+            t0 = float(np.asarray(t_eval, dtype=float).ravel()[0])
         n = params.lengths.shape[0] if self._n_links is None else self._n_links
         basis = modal_basis(params, free, y[: y.size // 2], n)
         v0 = basis.to_modal(t0, y)
         extra = (basis.q_ref, basis.idx, basis.phi, basis.phi_inv, basis.omega)
+
+        def physical(t: FloatArray, v: FloatArray) -> FloatArray:
+            samples = basis.to_state(t, v)
+            samples[np.asarray(t) == t0] = y  # the initial state itself
+            return samples
+
+        consumer = kwargs.get("on_block")
+        if consumer is not None:
+            kwargs["on_block"] = lambda t, v: consumer(t, physical(t, v))
+        te = t_eval if isinstance(t_eval, SampleGrid) else np.asarray(t_eval, float)
         res = self._inner.run(te, v0, data=(*tuple(data), *extra), **kwargs)
-        samples = basis.to_state(res.t, res.y)
-        samples[res.t == t0] = y  # the initial state itself, not its round trip
         return dataclasses.replace(
             res,
-            y=samples,
+            y=physical(res.t, res.y),
             y_reached=basis.to_state(res.t_reached, res.y_reached)[0],
         )
 
