@@ -72,28 +72,9 @@ def scipy_baseline(
 
     ``Radau`` gets SciPy's own finite-difference Jacobian (no ``jac``).
     """
-    from scipy.integrate import solve_ivp
-
-    N = model.n_q
-    held = (shafts == "held",) * model.n_links
-    free = model.free_mask(held)
-    p = model.kernel_params
-    u = np.zeros(model.n_links)
-    counter = [0]
-
-    def rhs(t, y):
-        counter[0] += 1
-        q, qd = y[:N].copy(), y[N:].copy()
-        return np.concatenate([qd, kernel(q, qd, u, free, p)])
-
     te = np.arange(int(duration * RATE) + 1) / RATE
-    t0 = time.perf_counter()
-    sol = solve_ivp(
-        rhs, (0.0, duration), np.r_[q0, qd0], method=method, t_eval=te,
-        rtol=RTOL, atol=ATOL,
-    )  # fmt: skip
-    wall = time.perf_counter() - t0
-    return {"wall": wall, "nfev": sol.nfev, "y_end": sol.y[:, -1], "ok": sol.success}
+    run = scipy_baseline_te(model, q0, qd0, shafts, te, kernel, method)
+    return {k: run[k] for k in ("wall", "nfev", "y_end", "ok")}
 
 
 def paper_model(sigma: float | str = 300.0, modes: int = 2, damping: str = "paper"):
@@ -402,7 +383,8 @@ def bench_f(baseline_python: bool = True) -> list[str]:
 
 
 def scipy_baseline_te(model, q0, qd0, shafts: str, te, kernel, method: str) -> dict:
-    """:func:`scipy_baseline` sampled at ``te`` (rtol 1e-8, atol 1e-10): q samples."""
+    """SciPy ``solve_ivp(method)`` sampled at ``te`` (rtol 1e-8, atol 1e-10): its wall
+    time, evaluations, q samples, final state and success."""
     from scipy.integrate import solve_ivp
 
     N = model.n_q
@@ -421,4 +403,11 @@ def scipy_baseline_te(model, q0, qd0, shafts: str, te, kernel, method: str) -> d
         rhs, (0.0, float(te[-1])), np.r_[q0, qd0], method=method, t_eval=te,
         rtol=RTOL, atol=ATOL,
     )  # fmt: skip
-    return {"wall": time.perf_counter() - t0, "nfev": sol.nfev, "q": sol.y[:N]}
+    wall = time.perf_counter() - t0
+    return {
+        "wall": wall,
+        "nfev": sol.nfev,
+        "q": sol.y[:N],
+        "y_end": sol.y[:, -1],
+        "ok": sol.success,
+    }
