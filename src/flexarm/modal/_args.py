@@ -1,9 +1,13 @@
-"""Arguments shared by the modal functions: the mode count and its deprecated places.
+"""Arguments shared by the modal functions: the mode count, its deprecated places, and
+the parameter lists and parameter documentation that several functions share.
 
 Every modal function takes the physical inputs first and the mode count as the
 keyword ``n_modes`` after them. :func:`legacy_order` keeps the older argument orders
 working (``solve_frequency_equation(n_modes, s, ...)``, ``link_modes(link, stiffness,
-tip, n_modes)``, ...) with a :class:`DeprecationWarning`.
+tip, n_modes)``, ...) with a :class:`DeprecationWarning`. :func:`forwards` gives a
+function that hands its arguments on the signature of the function it hands them to
+(one home for a parameter list); :func:`shared_doc` fills the Parameters entries of
+:data:`DOC` into a docstring (one home for their text).
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ import numpy as np
 from flexarm._validate import mode_count
 from flexarm.exceptions import ParameterError
 
-__all__ = ["check_n_modes", "legacy_order"]
+__all__ = ["DOC", "check_n_modes", "forwards", "legacy_order", "shared_doc"]
 
 _F = TypeVar("_F", bound=Callable[..., Any])
 
@@ -92,3 +96,59 @@ def legacy_order(*old: str) -> Callable[[_F], _F]:
         return wrapper  # type: ignore[return-value]
 
     return decorate
+
+
+def forwards(target: Callable[..., Any]) -> Callable[[_F], _F]:
+    """Give the decorated function the parameters of ``target`` that it hands on.
+
+    The decorated function is written ``f(lead, ..., *args, own=..., **kwargs)``: it
+    passes ``*args, **kwargs`` to ``target`` (which checks and binds them). Its
+    ``__signature__`` — what ``help()``, :func:`inspect.signature` and the API
+    reference show — lists its leading parameters, then ``target``'s, then its own
+    keyword-only ones, so that the shared parameter list is written once, in
+    ``target``. The function itself is returned, not a wrapper.
+    """
+    shared = list(inspect.signature(target).parameters.values())
+
+    def decorate(func: _F) -> _F:
+        own = inspect.signature(func)
+        kinds = [p.kind for p in own.parameters.values()]
+        if kinds.count(inspect.Parameter.VAR_POSITIONAL) != 1:
+            raise TypeError(f"{func.__name__} must take *args to forward")
+        lead = [p for p in own.parameters.values() if p.kind < p.VAR_POSITIONAL]
+        extra = [p for p in own.parameters.values() if p.kind is p.KEYWORD_ONLY]
+        func.__signature__ = own.replace(  # type: ignore[attr-defined]
+            parameters=[*lead, *shared, *extra]
+        )
+        return func
+
+    return decorate
+
+
+#: Parameter entries that several modal docstrings share, by name; :func:`shared_doc`
+#: puts entry ``name`` where a docstring line reads ``%(name)s``.
+DOC = {
+    "groups": """\
+s, mu, j, c : float
+    Dimensionless groups ``sigma l / EI``, ``M_L / (rho l)``, ``J_L / (rho l^3)``,
+    ``MD / (rho l^2)`` [-] (:func:`~flexarm.modal.basis.validate_dimensionless`).""",
+    "jh": """\
+jh : float, default 0
+    Base inertia ``J_h / (rho l^3)`` [-] of the hub basis (base condition
+    ``phi''(0) = (s - Omega^4 jh) phi'(0)``); 0 is MODEL.md §2.""",
+}
+
+
+def shared_doc(func: _F) -> _F:
+    """Fill the :data:`DOC` entries into ``func``'s docstring, indented as the line
+    ``%(name)s`` that each replaces; returns ``func``."""
+    lines = []
+    for line in (func.__doc__ or "").split("\n"):
+        key = line.strip()
+        if key.startswith("%(") and key.endswith(")s"):
+            pad = line[: len(line) - len(line.lstrip())]
+            lines += [pad + part for part in DOC[key[2:-2]].split("\n")]
+        else:
+            lines.append(line)
+    func.__doc__ = "\n".join(lines)
+    return func

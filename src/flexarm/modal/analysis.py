@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -35,12 +36,8 @@ from flexarm.description import ArmDescription, FlexibleLink
 from flexarm.description.link_problem import link_problem
 from flexarm.description.tip_load import TipLoad
 from flexarm.exceptions import ParameterError
-from flexarm.modal._args import check_n_modes, legacy_order
-from flexarm.modal.basis import (
-    _bc_rows_h,
-    validate_base_inertia,
-    validate_dimensionless,
-)
+from flexarm.modal._args import check_n_modes, forwards, legacy_order, shared_doc
+from flexarm.modal.basis import _bc_rows, checked_groups
 from flexarm.modal.roots import solve_frequency_equation
 from flexarm.modal.shapes import LinkModes
 
@@ -145,14 +142,6 @@ def _basis_gram(omega: float) -> np.ndarray:  # pragma: no cover - compiled
 
 @kernel
 def _normalised(
-    roots: np.ndarray, s: float, mu: float, j: float, c: float, out: np.ndarray
-) -> None:  # pragma: no cover - compiled
-    """:func:`_normalised_h` without base inertia (MODEL.md §2 exactly)."""
-    _normalised_h(roots, s, mu, j, c, 0.0, out)
-
-
-@kernel
-def _normalised_h(
     roots: np.ndarray,
     s: float,
     mu: float,
@@ -168,7 +157,7 @@ def _normalised_h(
     for k in range(roots.shape[0]):
         w = roots[k]
         small = w < 1.0
-        _bc_rows_h(w, s, mu, j, c, jh, small, rows)
+        _bc_rows(w, s, mu, j, c, jh, small, rows)
         v = _null_vector(rows)
         if small:
             # Krylov-Duncan coefficients (well conditioned there) -> bounded basis:
@@ -205,45 +194,34 @@ def _normalised_h(
             out[k, r] = v[r] * scale
 
 
-def normalised_coefficients(
-    beta_l: ArrayLike,
-    s: float,
-    mu: float = 0.0,
-    j: float = 0.0,
-    c: float = 0.0,
-    *,
-    jh: float = 0.0,
-) -> FloatArray:
+@forwards(checked_groups)
+@shared_doc
+def normalised_coefficients(beta_l: ArrayLike, *args: Any, **kwargs: Any) -> FloatArray:
     """Bounded-basis coefficients of the modes at roots ``beta_l``, normalised by (16).
 
     Dimensionless normalisation: ``int_0^1 phi^2 dxi + mu phi(1)^2 + j phi'(1)^2 +
     2 c phi(1) phi'(1) (+ jh phi'(0)^2) = 1`` (``xi = x / l``, primes in ``xi``).
     Multiply by ``sqrt(P / (rho l))`` for the dimensional normalisation (16) with
-    scale ``P``. ``jh = J_h / (rho l^3)`` is the base inertia of the hub basis
-    (0: MODEL.md §2).
+    scale ``P``.
 
     Parameters
     ----------
     beta_l : array_like, shape (m,)
         Roots ``Omega_k`` of the frequency equation [-].
-    s, mu, j, c : float
-        Dimensionless groups (MODEL.md §2).
+    %(groups)s
+    %(jh)s
 
     Returns
     -------
     ndarray, shape (m, 4)
         Coefficients of ``[cos u, sin u, exp(-u), exp(u - Omega)]``, ``u = Omega xi``.
     """
-    s, mu, j, c = validate_dimensionless(s, mu, j, c)
-    jh = validate_base_inertia(jh)
+    s, mu, j, c, jh = checked_groups(*args, **kwargs)
     roots = np.ascontiguousarray(np.atleast_1d(np.asarray(beta_l, dtype=float)))
     if roots.ndim != 1 or not np.all(np.isfinite(roots) & (roots > 0.0)):
         raise ParameterError("`beta_l` must be a 1-D array of positive finite roots")
     out = np.empty((roots.shape[0], 4))
-    if jh == 0.0:
-        _normalised(roots, s, mu, j, c, out)
-    else:
-        _normalised_h(roots, s, mu, j, c, jh, out)
+    _normalised(roots, s, mu, j, c, jh, out)
     return out
 
 

@@ -35,6 +35,7 @@ MODEL.md §2; the paper's frequency equation (13)–(15) (see
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -42,9 +43,11 @@ from flexarm._jit import kernel
 from flexarm._typing import FloatArray
 from flexarm._validate import as_float, finite, non_negative, rigid_body_moments
 from flexarm.exceptions import ParameterError
+from flexarm.modal._args import forwards, shared_doc
 
 __all__ = [
     "boundary_matrix",
+    "checked_groups",
     "frequency_determinant",
     "validate_base_inertia",
     "validate_dimensionless",
@@ -101,7 +104,22 @@ def validate_base_inertia(jh: object) -> float:
     ParameterError
         NaN, negative or infinite.
     """
-    return non_negative("jh", jh)
+    return abs(non_negative("jh", jh))  # -0.0 is 0: MODEL.md §2 exactly
+
+
+def checked_groups(
+    s: float, mu: float = 0.0, j: float = 0.0, c: float = 0.0, *, jh: float = 0.0
+) -> tuple[float, float, float, float, float]:
+    """The groups ``(s, mu, j, c, jh)`` of one link, checked by
+    :func:`validate_dimensionless` and :func:`validate_base_inertia`.
+
+    Its parameters are those of the public functions of a trial ``Omega`` or of
+    roots and the groups (:func:`boundary_matrix`, :func:`frequency_determinant`,
+    :func:`~flexarm.modal.count.count_roots_below`,
+    :func:`~flexarm.modal.analysis.normalised_coefficients`), which forward theirs
+    here (:func:`~flexarm.modal._args.forwards`).
+    """
+    return (*validate_dimensionless(s, mu, j, c), validate_base_inertia(jh))
 
 
 # ------------------------------------------------------------------------- bases
@@ -125,20 +143,6 @@ def _krylov_f(omega: float) -> np.ndarray:  # pragma: no cover - compiled
 
 @kernel
 def _bc_rows(
-    omega: float,
-    s: float,
-    mu: float,
-    j: float,
-    c: float,
-    small: bool,
-    rows: np.ndarray,
-) -> None:  # pragma: no cover - compiled
-    """:func:`_bc_rows_h` without base inertia (MODEL.md §2 exactly)."""
-    _bc_rows_h(omega, s, mu, j, c, 0.0, small, rows)
-
-
-@kernel
-def _bc_rows_h(
     omega: float,
     s: float,
     mu: float,
@@ -207,31 +211,11 @@ def _bc_rows_h(
 
 
 def _rows(
-    omega: float,
-    s: float,
-    mu: float,
-    j: float,
-    c: float,
-    small: bool,
-    jh: float = 0.0,
+    omega: float, s: float, mu: float, j: float, c: float, jh: float
 ) -> list[list[float]]:
-    """:func:`_bc_rows` (``jh = 0``) or :func:`_bc_rows_h` as nested lists."""
+    """:func:`_bc_rows` in the bounded basis as nested lists."""
     rows = np.empty((4, 4))
-    if jh == 0.0:
-        _bc_rows(
-            float(omega), float(s), float(mu), float(j), float(c), bool(small), rows
-        )
-    else:
-        _bc_rows_h(
-            float(omega),
-            float(s),
-            float(mu),
-            float(j),
-            float(c),
-            float(jh),
-            bool(small),
-            rows,
-        )
+    _bc_rows(float(omega), s, mu, j, c, jh, False, rows)
     return rows.tolist()
 
 
@@ -257,19 +241,14 @@ def _det4(m: list[list[float]]) -> float:
     return det
 
 
-def boundary_matrix(
-    omega: float,
-    s: float,
-    mu: float = 0.0,
-    j: float = 0.0,
-    c: float = 0.0,
-    *,
-    jh: float = 0.0,
-) -> FloatArray:
+@forwards(checked_groups)
+@shared_doc
+def boundary_matrix(omega: float, *args: Any, **kwargs: Any) -> FloatArray:
     """The 4x4 boundary-condition matrix in the bounded basis of ``LinkModes``.
 
     Rows (scaled to O(1) by positive factors): ``psi0(0)``,
-    ``a psi2(0) - (1 - a) psi1(0)`` with ``a = Omega / (Omega + s)``,
+    ``a psi2(0) - b psi1(0)`` with ``a = Omega / D``, ``b = (s - Omega^4 jh) / D``,
+    ``D = Omega + s + Omega^4 jh`` (``b = 1 - a`` without base inertia),
     ``psi2(1) - Omega^3 j psi1(1) - Omega^2 c psi0(1)`` and
     ``psi3(1) + Omega mu psi0(1) + Omega^2 c psi1(1)``, ``psi_k`` being the k-th
     ``u``-derivative of ``phi``. Its null vector at a root gives the coefficients of
@@ -279,30 +258,18 @@ def boundary_matrix(
     ----------
     omega : float
         ``Omega = beta l`` [-], > 0.
-    s, mu, j, c : float
-        Dimensionless groups (:func:`validate_dimensionless`).
-    jh : float, default 0
-        Base inertia ``J_h / (rho l^3)`` [-] of the hub basis: the second row becomes
-        ``a psi2(0) - b psi1(0)`` with ``a = Omega / D``, ``b = (s - Omega^4 jh) / D``,
-        ``D = Omega + s + Omega^4 jh``. 0 is MODEL.md §2.
+    %(groups)s
+    %(jh)s
 
     Returns
     -------
     ndarray, shape (4, 4)
     """
-    jh = validate_base_inertia(jh)
-    return np.array(_rows(float(omega), s, mu, j, c, small=False, jh=jh))
+    return np.array(_rows(omega, *checked_groups(*args, **kwargs)))
 
 
-def frequency_determinant(
-    omega: float,
-    s: float,
-    mu: float = 0.0,
-    j: float = 0.0,
-    c: float = 0.0,
-    *,
-    jh: float = 0.0,
-) -> float:
+@forwards(checked_groups)
+def frequency_determinant(omega: float, *args: Any, **kwargs: Any) -> float:
     """Smooth, pole-free frequency function: ``det`` of :func:`boundary_matrix`.
 
     Its zeros for ``Omega > 0`` are exactly the natural frequencies ``Omega = beta l``
@@ -319,9 +286,7 @@ def frequency_determinant(
     -------
     float
     """
-    s, mu, j, c = validate_dimensionless(s, mu, j, c)
-    jh = validate_base_inertia(jh)
-    return _det4(_rows(float(omega), s, mu, j, c, small=False, jh=jh))
+    return _det4(_rows(omega, *checked_groups(*args, **kwargs)))
 
 
 # ------------------------------------------------------------ frequency functions
@@ -361,14 +326,6 @@ def _weights(
 
 @kernel
 def _fast_function(
-    omega: float, s: float, mu: float, j: float, c: float
-) -> float:  # pragma: no cover - compiled
-    """:func:`_fast_function_h` without base inertia (MODEL.md §2 exactly)."""
-    return _fast_function_h(omega, s, mu, j, c, 0.0)
-
-
-@kernel
-def _fast_function_h(
     omega: float, s: float, mu: float, j: float, c: float, jh: float
 ) -> float:  # pragma: no cover - compiled
     """The frequency function for ``Omega >= 1``, scaled so that it stays bounded.
@@ -406,14 +363,6 @@ def _fast_function_h(
 
 @kernel
 def _fast_bound(
-    omega: float, s: float, mu: float, j: float, c: float
-) -> float:  # pragma: no cover - compiled
-    """:func:`_fast_bound_h` without base inertia (MODEL.md §2 exactly)."""
-    return _fast_bound_h(omega, s, mu, j, c, 0.0)
-
-
-@kernel
-def _fast_bound_h(
     omega: float, s: float, mu: float, j: float, c: float, jh: float
 ) -> float:  # pragma: no cover - compiled
     """Round-off level of :func:`_fast_function`: 8 eps times the sum of |terms|.
@@ -448,14 +397,6 @@ def _fast_bound_h(
 
 @kernel
 def _small_function(
-    omega: float, s: float, mu: float, j: float, c: float
-) -> float:  # pragma: no cover - compiled
-    """:func:`_small_function_h` without base inertia (MODEL.md §2 exactly)."""
-    return _small_function_h(omega, s, mu, j, c, 0.0)
-
-
-@kernel
-def _small_function_h(
     omega: float, s: float, mu: float, j: float, c: float, jh: float
 ) -> float:  # pragma: no cover - compiled
     """Frequency function for ``Omega < 1``: the boundary determinant in the

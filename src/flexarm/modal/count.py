@@ -21,21 +21,22 @@ frequencies of elastic structures", Q. J. Mech. Appl. Math. 24 (1971) 263–284.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from flexarm._jit import kernel
 from flexarm._validate import positive
 from flexarm.exceptions import ModalAnalysisError
+from flexarm.modal._args import forwards, shared_doc
 from flexarm.modal.basis import (
     _SMALL,
-    _fast_bound_h,
-    _fast_function_h,
+    _fast_bound,
+    _fast_function,
     _krylov_f,
-    _small_function_h,
+    _small_function,
     _trig,
-    validate_base_inertia,
-    validate_dimensionless,
+    checked_groups,
 )
 
 __all__ = ["count_roots_below"]
@@ -209,7 +210,7 @@ def _count_small(
     k_TT = kel[3, 3] - w4 * j
     # det of this matrix has the sign of -_small_function (no pole below Omega = 1),
     # which is accurate even where s and Omega^4 are tiny
-    f_bc = _small_function_h(omega, s, mu, j, c, jh)
+    f_bc = _small_function(omega, s, mu, j, c, jh)
     det_sign = 0 if f_bc == 0.0 else (-1 if f_bc > 0.0 else 1)
     # J0 = 0 below pi
     return _restrained_count(
@@ -246,8 +247,8 @@ def _count_large(
     # frequency function: its sign is known accurately even next to a pole. A base
     # inertia adds -Omega^3 jh on theta0 (congruent form); the identity holds with
     # s -> s - Omega^4 jh and a positive factor, so the sign rule is unchanged.
-    f = _fast_function_h(omega, s, mu, j, c, jh)
-    if abs(f) <= _fast_bound_h(omega, s, mu, j, c, jh):
+    f = _fast_function(omega, s, mu, j, c, jh)
+    if abs(f) <= _fast_bound(omega, s, mu, j, c, jh):
         det_sign = 0  # drowned in round-off: trust the pivots
     else:
         det_sign = 1 if (f > 0.0) == (den > 0.0) else -1
@@ -258,14 +259,6 @@ def _count_large(
 
 @kernel
 def _count_nb(
-    omega: float, s: float, mu: float, j: float, c: float
-) -> int:  # pragma: no cover - compiled
-    """:func:`_count_nb_h` without base inertia (MODEL.md §2 exactly)."""
-    return _count_nb_h(omega, s, mu, j, c, 0.0)
-
-
-@kernel
-def _count_nb_h(
     omega: float, s: float, mu: float, j: float, c: float, jh: float
 ) -> int:  # pragma: no cover - compiled
     """Wittrick–Williams count below ``omega``; steps off an exact pole."""
@@ -280,40 +273,17 @@ def _count_nb_h(
     return _POLE
 
 
-def _count(
-    omega: float, s: float, mu: float, j: float, c: float, jh: float = 0.0
-) -> int:
-    """Wittrick–Williams count of roots below ``omega`` (rigid rotation excluded)."""
-    if jh == 0.0:
-        n = int(_count_nb(float(omega), s, mu, j, c))
-    else:
-        n = int(_count_nb_h(float(omega), s, mu, j, c, jh))
-    if n == _POLE:  # pragma: no cover - four singular floats in a row
-        raise ModalAnalysisError(f"dynamic stiffness singular at Omega={omega!r}")
-    return n
-
-
-def count_roots_below(
-    omega: float,
-    s: float,
-    mu: float = 0.0,
-    j: float = 0.0,
-    c: float = 0.0,
-    *,
-    jh: float = 0.0,
-) -> int:
+@forwards(checked_groups)
+@shared_doc
+def count_roots_below(omega: float, *args: Any, **kwargs: Any) -> int:
     """Number of natural frequencies ``Omega_k < omega`` (Wittrick–Williams).
 
     Parameters
     ----------
     omega : float
         Trial ``Omega = beta l`` [-], > 0.
-    s, mu, j, c : float
-        Dimensionless groups
-        (:func:`~flexarm.modal.basis.validate_dimensionless`).
-    jh : float, default 0
-        Base inertia ``J_h / (rho l^3)`` [-] of the hub basis (base condition
-        ``phi''(0) = (s - Omega^4 jh) phi'(0)``); 0 is MODEL.md §2.
+    %(groups)s
+    %(jh)s
 
     Returns
     -------
@@ -326,7 +296,9 @@ def count_roots_below(
     ParameterError
         Bad groups or ``omega`` not positive and finite.
     """
-    s, mu, j, c = validate_dimensionless(s, mu, j, c)
-    jh = validate_base_inertia(jh)
+    groups = checked_groups(*args, **kwargs)
     omega = positive("omega", omega)
-    return _count(omega, s, mu, j, c, jh)
+    n = int(_count_nb(omega, *groups))
+    if n == _POLE:  # pragma: no cover - four singular floats in a row
+        raise ModalAnalysisError(f"dynamic stiffness singular at Omega={omega!r}")
+    return n

@@ -13,6 +13,7 @@ MODEL.md §2; the paper's (13)–(15) and its section 5.
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,7 +26,7 @@ from flexarm._validate import rigid_body_moments
 from flexarm._version import __version__
 from flexarm.exceptions import ParameterError
 from flexarm.io.netcdf import require_xarray, write_netcdf
-from flexarm.modal._args import check_n_modes, legacy_order
+from flexarm.modal._args import check_n_modes, forwards, legacy_order
 from flexarm.modal.analysis import dimensionless_groups
 from flexarm.modal.basis import validate_dimensionless
 from flexarm.modal.roots import solve_checked, solve_frequency_equation
@@ -175,18 +176,13 @@ def stiffness_sweep(
 
 
 @legacy_order("n_modes", "mu", "j", "c")
+@forwards(stiffness_sweep)
 def plot_dimensionless_frequencies(
-    mu: float = 0.0,
-    j: float = 0.0,
-    c: float = 0.0,
-    *,
-    n_modes: int = 4,
-    s_min: float = 1e-3,
-    s_max: float = 1e4,
-    n_points: int = 121,
+    *args: Any,
     sweep: DimensionlessSweep | None = None,
     path: str | Path | None = None,
     title: str | None = None,
+    **kwargs: Any,
 ) -> Figure:
     """Plot ``Omega_k = beta_k l`` of the first modes against ``s = sigma l / EI``.
 
@@ -198,13 +194,10 @@ def plot_dimensionless_frequencies(
 
     Parameters
     ----------
-    mu, j, c : float
-        Tip groups ``M_L / (rho l)``, ``J_L / (rho l^3)``, ``MD / (rho l^2)`` [-].
-    n_modes : int
-        Number of modes, 1..30. Keyword: the former order
-        ``plot_dimensionless_frequencies(n_modes, mu, j, c)`` still works, deprecated.
-    s_min, s_max, n_points : float, float, int
-        The log grid of the middle panel (ignored when ``sweep`` is given).
+    mu, j, c, n_modes, s_min, s_max, n_points
+        As in :func:`stiffness_sweep` (ignored when ``sweep`` is given). The former
+        order ``plot_dimensionless_frequencies(n_modes, mu, j, c)`` still works,
+        deprecated.
     sweep : DimensionlessSweep, optional
         A precomputed :func:`stiffness_sweep`.
     path, title : optional
@@ -216,11 +209,11 @@ def plot_dimensionless_frequencies(
         That of :func:`~flexarm.plotting.dimensionless.plot_dimensionless_sweep`.
     """
     if sweep is None:
-        sweep = stiffness_sweep(
-            mu, j, c, n_modes=n_modes, s_min=s_min, s_max=s_max, n_points=n_points
-        )
+        sweep = stiffness_sweep(*args, **kwargs)
     elif not isinstance(sweep, DimensionlessSweep):
         raise ParameterError("`sweep` must be a DimensionlessSweep")
+    else:
+        inspect.signature(stiffness_sweep).bind(*args, **kwargs)  # names still checked
     return plot_dimensionless_sweep(sweep, path=path, title=title)
 
 

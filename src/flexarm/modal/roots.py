@@ -22,16 +22,15 @@ import numpy as np
 from flexarm._jit import kernel
 from flexarm._typing import FloatArray
 from flexarm.exceptions import ModalAnalysisError
-from flexarm.modal._args import check_n_modes, legacy_order
+from flexarm.modal._args import check_n_modes, legacy_order, shared_doc
 from flexarm.modal.basis import (
     _EPS,
     _SMALL,
-    _fast_function_h,
-    _small_function_h,
-    validate_base_inertia,
-    validate_dimensionless,
+    _fast_function,
+    _small_function,
+    checked_groups,
 )
-from flexarm.modal.count import _count_nb_h
+from flexarm.modal.count import _count_nb
 
 __all__ = ["solve_checked", "solve_frequency_equation"]
 
@@ -77,9 +76,9 @@ def _illinois(
             if not (a < x < b):
                 break
         if small:
-            fx = _small_function_h(x, s, mu, j, c, jh)
+            fx = _small_function(x, s, mu, j, c, jh)
         else:
-            fx = _fast_function_h(x, s, mu, j, c, jh)
+            fx = _fast_function(x, s, mu, j, c, jh)
         if fx == 0.0:
             return x
         if (fx < 0.0) == (fa < 0.0):
@@ -108,11 +107,11 @@ def _polish(
     """
     small = hi <= _SMALL
     if small:
-        flo = _small_function_h(lo, s, mu, j, c, jh)
-        fhi = _small_function_h(hi, s, mu, j, c, jh)
+        flo = _small_function(lo, s, mu, j, c, jh)
+        fhi = _small_function(hi, s, mu, j, c, jh)
     else:
-        flo = _fast_function_h(lo, s, mu, j, c, jh)
-        fhi = _fast_function_h(hi, s, mu, j, c, jh)
+        flo = _fast_function(lo, s, mu, j, c, jh)
+        fhi = _fast_function(hi, s, mu, j, c, jh)
     r = math.nan
     if fhi == 0.0:
         r = hi
@@ -122,14 +121,14 @@ def _polish(
         # accepted only if the count brackets it to 1e-12 (a wider check could
         # accept the wrong one of two close roots)
         below, above = r * (1.0 - 1e-12), r * (1.0 + 1e-12)
-        ok_lo = below <= lo or _count_nb_h(below, s, mu, j, c, jh) == clo
-        if ok_lo and (above >= hi or _count_nb_h(above, s, mu, j, c, jh) == clo + 1):
+        ok_lo = below <= lo or _count_nb(below, s, mu, j, c, jh) == clo
+        if ok_lo and (above >= hi or _count_nb(above, s, mu, j, c, jh) == clo + 1):
             return r
     for _ in range(2200):
         mid = 0.5 * (lo + hi)
         if mid <= lo or mid >= hi:
             break
-        if _count_nb_h(mid, s, mu, j, c, jh) > clo:
+        if _count_nb(mid, s, mu, j, c, jh) > clo:
             hi = mid
         else:
             lo = mid
@@ -138,14 +137,6 @@ def _polish(
 
 @kernel
 def _solve(
-    n: int, s: float, mu: float, j: float, c: float, out: np.ndarray
-) -> int:  # pragma: no cover - compiled
-    """:func:`_solve_h` without base inertia (MODEL.md §2 exactly)."""
-    return _solve_h(n, s, mu, j, c, 0.0, out)
-
-
-@kernel
-def _solve_h(
     n: int, s: float, mu: float, j: float, c: float, jh: float, out: np.ndarray
 ) -> int:  # pragma: no cover - compiled
     """First ``n`` roots into ``out``; status 0 ok, 1 no bracket, 2 no lowest root,
@@ -157,7 +148,7 @@ def _solve_h(
     while counts[-1] < n:
         w = k * math.pi
         points.append(w)
-        counts.append(_count_nb_h(w, s, mu, j, c, jh))
+        counts.append(_count_nb(w, s, mu, j, c, jh))
         k += 1
         if k > 4 * n + 20:
             return 1
@@ -171,7 +162,7 @@ def _solve_h(
         w = 0.5 * math.pi
         found = False
         for _ in range(2100):
-            cw = _count_nb_h(w, s, mu, j, c, jh)
+            cw = _count_nb(w, s, mu, j, c, jh)
             low_w.append(w)
             low_c.append(cw)
             if cw == 0:
@@ -221,7 +212,7 @@ def _solve_h(
                     out[found_n] = mid
                     found_n += 1
             continue
-        cm = min(max(_count_nb_h(mid, s, mu, j, c, jh), clo), chi)
+        cm = min(max(_count_nb(mid, s, mu, j, c, jh), clo), chi)
         if chi > cm and cm < n:
             st_lo.append(mid)
             st_hi.append(hi)
@@ -239,6 +230,7 @@ def _solve_h(
 
 
 @legacy_order("n_modes", "s", "mu", "j", "c")
+@shared_doc
 def solve_frequency_equation(
     s: float,
     mu: float = 0.0,
@@ -264,9 +256,7 @@ def solve_frequency_equation(
     n_modes : int
         Number of roots, 1..30 (keyword; the former order
         ``solve_frequency_equation(n_modes, s, mu, j, c)`` still works, deprecated).
-    jh : float, default 0
-        Base inertia ``J_h / (rho l^3)`` [-] of the hub basis (base condition
-        ``phi''(0) = (s - Omega^4 jh) phi'(0)``); 0 is MODEL.md §2.
+    %(jh)s
 
     Returns
     -------
@@ -287,9 +277,7 @@ def solve_frequency_equation(
     [1.875104, 4.694091, 7.854757]
     """
     n = check_n_modes(n_modes)
-    s, mu, j, c = validate_dimensionless(s, mu, j, c)
-    jh = validate_base_inertia(jh)
-    return solve_checked(n, s, mu, j, c, jh)
+    return solve_checked(n, *checked_groups(s, mu, j, c, jh=jh))
 
 
 def solve_checked(
@@ -305,10 +293,7 @@ def solve_checked(
         The roots could not be isolated.
     """
     roots = np.empty(n)
-    if jh == 0.0:
-        status = _solve(n, s, mu, j, c, roots)
-    else:
-        status = _solve_h(n, s, mu, j, c, jh, roots)
+    status = _solve(n, s, mu, j, c, jh, roots)
     if status != 0:
         what = {
             1: f"could not bracket {n} roots",
