@@ -36,27 +36,37 @@ __all__ = ["solve_checked", "solve_frequency_equation"]
 
 
 @kernel
-def _illinois(
-    lo: float,
-    hi: float,
-    flo: float,
-    fhi: float,
-    s: float,
-    mu: float,
-    j: float,
-    c: float,
-    jh: float,
-    small: bool,
+def _frequency_function(
+    omega: float, s: float, mu: float, j: float, c: float, jh: float, small: bool
 ) -> float:  # pragma: no cover - compiled
-    """Root of the frequency function in [lo, hi] given a sign change.
+    """The bounded frequency function of :mod:`flexarm.modal.basis`: the
+    Krylov–Duncan determinant if ``small`` (below the basis switch at ``Omega = 1``),
+    else the closed form."""
+    if small:
+        return _small_function(omega, s, mu, j, c, jh)
+    return _fast_function(omega, s, mu, j, c, jh)
 
-    ``small`` selects the Krylov–Duncan determinant (``Omega < 1``) instead of the
-    bounded closed form.
+
+@kernel
+def _illinois(
+    lo: float, hi: float, s: float, mu: float, j: float, c: float, jh: float
+) -> float:  # pragma: no cover - compiled
+    """Root of the frequency function in (lo, hi]; NaN if it does not change sign.
+
+    ``hi`` itself if the function vanishes there; NaN also if it vanishes at ``lo``.
+    The Krylov–Duncan determinant if ``hi <= 1``, else the bounded closed form.
 
     Illinois regula falsi, with a bisection step whenever the bracket has not halved
     over the last three steps; stops at a bracket of a few ulps.
     """
-    a, b, fa, fb = lo, hi, flo, fhi
+    small = hi <= _SMALL
+    fa = _frequency_function(lo, s, mu, j, c, jh, small)
+    fb = _frequency_function(hi, s, mu, j, c, jh, small)
+    if fb == 0.0:
+        return hi
+    if fa == 0.0 or (fa < 0.0) == (fb < 0.0):
+        return math.nan
+    a, b = lo, hi
     side = 0
     last = b - a
     for it in range(300):
@@ -75,10 +85,7 @@ def _illinois(
             x = 0.5 * (a + b)
             if not (a < x < b):
                 break
-        if small:
-            fx = _small_function(x, s, mu, j, c, jh)
-        else:
-            fx = _fast_function(x, s, mu, j, c, jh)
+        fx = _frequency_function(x, s, mu, j, c, jh, small)
         if fx == 0.0:
             return x
         if (fx < 0.0) == (fa < 0.0):
@@ -105,18 +112,7 @@ def _polish(
     or a function value drowned in round-off (e.g. a huge rank-one tip body) —
     bisection on the count, which stays exact.
     """
-    small = hi <= _SMALL
-    if small:
-        flo = _small_function(lo, s, mu, j, c, jh)
-        fhi = _small_function(hi, s, mu, j, c, jh)
-    else:
-        flo = _fast_function(lo, s, mu, j, c, jh)
-        fhi = _fast_function(hi, s, mu, j, c, jh)
-    r = math.nan
-    if fhi == 0.0:
-        r = hi
-    elif flo != 0.0 and (flo < 0.0) != (fhi < 0.0):
-        r = _illinois(lo, hi, flo, fhi, s, mu, j, c, jh, small)
+    r = _illinois(lo, hi, s, mu, j, c, jh)
     if lo < r <= hi:
         # accepted only if the count brackets it to 1e-12 (a wider check could
         # accept the wrong one of two close roots)
