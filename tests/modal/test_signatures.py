@@ -17,7 +17,7 @@ from flexarm.description import FlexibleLink
 from flexarm.description.tip_load import TipLoad
 from flexarm.exceptions import ParameterError
 from flexarm.modal import basis, count, frequency, roots
-from flexarm.modal.analysis import link_modes
+from flexarm.modal.analysis import link_modes, normalised_coefficients
 from flexarm.modal.closed_form import paper_roots
 from flexarm.modal.dimensionless import (
     beta_l,
@@ -131,3 +131,59 @@ def test_numpy_integer_mode_count():
         ParameterError, match=r"`n_modes` must be an integer in \[1, 30\]"
     ):
         solve_frequency_equation(math.inf, n_modes=31)
+
+
+# The signatures as the release before the shared parameter list wrote them out
+# (`git show 9d3a65f:src/flexarm/modal/basis.py` etc.): the functions that forward
+# their groups or their sweep (flexarm.modal._args.forwards) show exactly these.
+_GROUPS = (
+    "s: 'float', mu: 'float' = 0.0, j: 'float' = 0.0, c: 'float' = 0.0, *, "
+    "jh: 'float' = 0.0"
+)
+SIGNATURES = {
+    basis.boundary_matrix: f"(omega: 'float', {_GROUPS}) -> 'FloatArray'",
+    basis.frequency_determinant: f"(omega: 'float', {_GROUPS}) -> 'float'",
+    count.count_roots_below: f"(omega: 'float', {_GROUPS}) -> 'int'",
+    normalised_coefficients: f"(beta_l: 'ArrayLike', {_GROUPS}) -> 'FloatArray'",
+    plot_dimensionless_frequencies: (
+        "(mu: 'float' = 0.0, j: 'float' = 0.0, c: 'float' = 0.0, *, "
+        "n_modes: 'int' = 4, s_min: 'float' = 0.001, s_max: 'float' = 10000.0, "
+        "n_points: 'int' = 121, sweep: 'DimensionlessSweep | None' = None, "
+        "path: 'str | Path | None' = None, title: 'str | None' = None) -> 'Figure'"
+    ),
+}
+
+
+@pytest.mark.parametrize("func", list(SIGNATURES), ids=lambda f: f.__name__)
+def test_forwarded_signatures_are_the_written_out_ones(func):
+    import inspect
+
+    assert str(inspect.signature(func)) == SIGNATURES[func]
+    assert "%(" not in func.__doc__  # every shared Parameters entry filled in
+
+
+@pytest.mark.parametrize(
+    "func", [basis.boundary_matrix, count.count_roots_below, normalised_coefficients]
+)
+def test_shared_parameter_entries_are_filled_in(func):
+    doc = func.__doc__
+    assert (
+        "    s, mu, j, c : float\n        Dimensionless groups ``sigma l / EI``" in doc
+    )
+    assert "    jh : float, default 0\n        Base inertia ``J_h / (rho l^3)``" in doc
+
+
+def test_forwarded_groups_bind_by_position_and_by_name():
+    by_position = count.count_roots_below(7.0, 2.0, 0.3, 0.02, 0.05, jh=0.1)
+    by_name = count.count_roots_below(omega=7.0, s=2.0, mu=0.3, j=0.02, c=0.05, jh=0.1)
+    assert by_position == by_name
+    with pytest.raises(TypeError):
+        basis.frequency_determinant(2.0, 1.0, 0.0, 0.0, 0.0, 0.0)  # jh keyword-only
+    with pytest.raises(TypeError):
+        basis.boundary_matrix(2.0, 1.0, bogus=1.0)
+
+
+def test_plot_checks_the_sweep_arguments_even_with_a_sweep():
+    sweep = stiffness_sweep(0.5, n_modes=2, n_points=5)
+    with pytest.raises(TypeError):
+        plot_dimensionless_frequencies(sweep=sweep, n_point=5)  # misspelt
