@@ -294,6 +294,11 @@ def add_figure(
     parser.add_argument(flag, metavar="FILE.png", help=help)
 
 
+def add_json(parser: argparse.ArgumentParser) -> None:
+    """``--json``: print the result as one JSON object on stdout."""
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
 def add_kinematics(
     parser: argparse.ArgumentParser,
     help: str = "small-slope (default, MODEL.md §3) or consistent kinematics",
@@ -354,6 +359,21 @@ def add_integration(parser: argparse.ArgumentParser) -> None:
         "modes, for undamped held arms) or auto (default: chosen from the damping of "
         "the upper spectrum)",
     )
+
+
+def add_run(
+    parser: argparse.ArgumentParser, out_help: str, kinematics_help: str | None = None
+) -> None:
+    """``--modes``, the integration flags (:func:`add_integration`), ``--kinematics``
+    and ``--out FILE.csv`` (the samples, ``out_help``), in this order: the flags of a
+    command that simulates a run (``simulate``, ``move``)."""
+    add_modes(parser)
+    add_integration(parser)
+    if kinematics_help is None:
+        add_kinematics(parser)
+    else:
+        add_kinematics(parser, help=kinematics_help)
+    parser.add_argument("--out", metavar="FILE.csv", help=out_help)
 
 
 def add_positive(

@@ -67,7 +67,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     )
     _args.add_modes(parser)
     _args.add_damping(parser)
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    _args.add_json(parser)
     parser.add_argument(
         "--out",
         metavar="DIR",

@@ -60,7 +60,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         "tip_deflection, y_i_tip, root_moment_i and the state names, or 'states'; "
         "default tip_y and the shaft angles (held: tip_deflection)",
     )
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    _args.add_json(parser)
     parser.add_argument(
         "--out",
         metavar="FILE.mat|FILE.json|FILE.npz",

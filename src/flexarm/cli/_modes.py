@@ -42,7 +42,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="leave out the tip first-moment term MD (as De Luca & Siciliano 1991 do)",
     )
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    _args.add_json(parser)
     _args.add_figure(
         parser,
         "draw the link mode shapes to this file; with --whole-arm, the whole-arm "

@@ -127,17 +127,13 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         allowed="a distance > 0 m",
         default=1e-3,
     )
-    _args.add_modes(parser)
-    _args.add_integration(parser)
-    _args.add_kinematics(parser)
-    parser.add_argument(
-        "--out",
-        metavar="FILE.csv",
-        help="write the samples as CSV: the simulate columns, then theta_ref_i "
+    _args.add_run(
+        parser,
+        "write the samples as CSV: the simulate columns, then theta_ref_i "
         "(+ FILE.meta.json)",
     )
     _args.add_figure(parser, "draw the unshaped and shaped tip responses to this file")
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    _args.add_json(parser)
 
 
 def _design(args: argparse.Namespace) -> dict[str, Any]:

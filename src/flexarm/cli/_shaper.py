@@ -49,7 +49,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         type=_args.number("--vtol", v.vibration_tolerance, "a number in (0, 1)"),
         help="vibration tolerance of an EI shaper [-] in (0, 1) (default 0.05)",
     )
-    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    _args.add_json(parser)
     _args.add_figure(
         parser, "draw the sensitivity curve (residual vibration against frequency)"
     )

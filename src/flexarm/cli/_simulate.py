@@ -48,18 +48,13 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     )
     _args.add_damping(parser)
     parser.add_argument("--torque", default="zero", metavar="SPEC", help=_TORQUE_HELP)
-    _args.add_modes(parser)
-    _args.add_integration(parser)
-    _args.add_kinematics(
+    _args.add_run(
         parser,
-        help="small-slope (default, MODEL.md §3) or consistent: exact rotation of the "
-        "link-tip frames and axial foreshortening, second order in the slopes",
-    )
-    parser.add_argument(
-        "--out",
-        metavar="FILE.csv",
-        help="write the samples as CSV (+ FILE.meta.json with units and settings); "
+        "write the samples as CSV (+ FILE.meta.json with units and settings); "
         "written also, partially, if the run fails",
+        kinematics_help="small-slope (default, MODEL.md §3) or consistent: exact "
+        "rotation of the link-tip frames and axial foreshortening, second order in "
+        "the slopes",
     )
     _args.add_figure(parser, "draw the response to this file")
     _args.add_basis(parser)

@@ -305,17 +305,8 @@ def identify(
             )
     out: dict[str, ParameterEstimate] = {}
     for x in params:
-        if physics[x.name] is not None:
-            out[x.name] = ParameterEstimate(
-                name=x.name,
-                unit=x.unit,
-                estimate=None,
-                std=None,
-                ci95=x.value_bounds,
-                identifiable=False,
-                method="physics",
-                note=physics[x.name],
-            )
+        if (why := physics[x.name]) is not None:
+            out[x.name] = _unidentified(x, "physics", why)
         else:
             out[x.name] = estimates[x.name]
     p_value, fit_note = None, None
@@ -396,6 +387,20 @@ def _starting_point(
     return best
 
 
+def _unidentified(param: FitParameter, method: str, note: str) -> ParameterEstimate:
+    """No estimate: the interval is all of ``param``'s values (``method`` says why)."""
+    return ParameterEstimate(
+        name=param.name,
+        unit=param.unit,
+        estimate=None,
+        std=None,
+        ci95=param.value_bounds,
+        identifiable=False,
+        method=method,
+        note=note,
+    )
+
+
 def _estimate(
     param: FitParameter,
     j: int,
@@ -413,14 +418,10 @@ def _estimate(
     value = param.to_value(x)
     base: dict[str, Any] = {"name": param.name, "unit": param.unit}
     if null:
-        return ParameterEstimate(
-            **base,
-            estimate=None,
-            std=None,
-            ci95=param.value_bounds,
-            identifiable=False,
-            method="no-effect",
-            note="not identifiable: the data do not depend on this parameter "
+        return _unidentified(
+            param,
+            "no-effect",
+            "not identifiable: the data do not depend on this parameter "
             "(its Jacobian column is zero)",
         )
     sd = math.sqrt(cov[j, j]) if math.isfinite(cov[j, j]) and cov[j, j] >= 0 else None
@@ -453,18 +454,16 @@ def _estimate(
     lo_v = param.value_bounds[0] if iv.lo_open else param.to_value(iv.lo)
     hi_v = param.value_bounds[1] if iv.hi_open else param.to_value(iv.hi)
     stiff = param.kind == "stiffness"
+    estimate: float | None = value
+    std: float | None = None
+    note: str | None = None
     if iv.hi_open and iv.lo_open:
-        return ParameterEstimate(
-            **base,
-            estimate=None,
-            std=None,
-            ci95=(lo_v, hi_v),
-            identifiable=False,
-            method="profile",
-            note="not identifiable: every value from 0 to inf fits the data within "
-            "the 95 % threshold of the cost",
+        estimate = None
+        note = (
+            "not identifiable: every value from 0 to inf fits the data within "
+            "the 95 % threshold of the cost"
         )
-    if iv.hi_open:
+    elif iv.hi_open:
         what = (
             f"a lower bound, not a number: the coupling is stiff (above "
             f"{lo_v:.4g} N m/rad at 95 %, the link's EI/l is "
@@ -473,29 +472,23 @@ def _estimate(
             if stiff
             else f"a lower bound only: the data do not exclude {param.name} = inf"
         )
-        return ParameterEstimate(
-            **base,
-            estimate=lo_v,
-            std=None,
-            ci95=(lo_v, hi_v),
-            identifiable=False,
-            method="profile",
-            note=f"not identifiable: {what}",
-        )
-    interior = lo_b < x < hi_b
-    note = (
-        f"one-sided at 0: the data do not exclude {param.name} = 0"
-        + (" (a hinge)" if stiff else "")
-        + f"; an upper bound {hi_v:.4g} {param.unit} at 95 %"
-        if iv.lo_open
-        else None
-    )
+        estimate, note = lo_v, f"not identifiable: {what}"
+    else:
+        if lo_b < x < hi_b:  # interior: the Jacobian's std stands
+            std = sd * param.derivative(x)
+        if iv.lo_open:
+            note = (
+                f"one-sided at 0: the data do not exclude {param.name} = 0"
+                + (" (a hinge)" if stiff else "")
+                + f"; an upper bound {hi_v:.4g} {param.unit} at 95 %"
+            )
+    # an interval open above is no estimate (identifiable only if it closes)
     return ParameterEstimate(
         **base,
-        estimate=value,
-        std=sd * param.derivative(x) if interior else None,
+        estimate=estimate,
+        std=std,
         ci95=(lo_v, hi_v),
-        identifiable=True,
+        identifiable=not iv.hi_open,
         method="profile",
         note=note,
     )

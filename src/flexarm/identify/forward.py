@@ -215,12 +215,16 @@ class ResponseModel:
     ) -> None:
         self.cache = _Cache(arm, parameters, damping)
         self.measurement = measurement
-        self.shafts = shafts
-        self.kp, self.kd = kp, kd
-        self.scenario = scenario
-        self.initial = initial
         self.method = method
-        self.rtol, self.atol = rtol, atol
+        # every run's simulate options but the method (resolved at the first run)
+        self._options: dict[str, Any] = dict(
+            shafts=shafts, kp=kp, kd=kd, rtol=rtol, atol=atol
+        )
+        if initial is not None:
+            q0, qd0 = initial
+            self._options.update(q0=q0, qd0=qd0, scenario="custom")
+        else:
+            self._options["scenario"] = scenario
         self._runs: dict[tuple[float, ...], Any] = {}
 
     def solution(self, values: Sequence[float]) -> Any:
@@ -232,24 +236,8 @@ class ResponseModel:
             return self._runs[key]
         model = self.cache.model(key)
         t = self.measurement.t
-        kwargs: dict[str, Any] = {}
-        if self.initial is not None:
-            q0, qd0 = self.initial
-            kwargs.update(q0=q0, qd0=qd0, scenario="custom")
-        else:
-            kwargs["scenario"] = self.scenario
-        sol = simulate(
-            model,
-            float(t[-1]) if t[-1] > 0.0 else 1e-9,
-            t_eval=t,
-            shafts=self.shafts,
-            kp=self.kp,
-            kd=self.kd,
-            method=self.method,
-            rtol=self.rtol,
-            atol=self.atol,
-            **kwargs,
-        )
+        t_end = float(t[-1]) if t[-1] > 0.0 else 1e-9
+        sol = simulate(model, t_end, t_eval=t, method=self.method, **self._options)
         if self.method == "auto":
             self.method = "radau" if "radau" in sol.method else "dop853"
         self._runs[key] = sol

@@ -189,29 +189,22 @@ def parse_fit(
                 f"`fit`: {name!r} has no value in this arm (a computed tip load)"
             )
         if key.table == "joints" and key.key == ("stiffness",):
+            kind = "stiffness"
             scale, zero_below = _stiffness_scale(arm, key)
-            out.append(
-                FitParameter(
-                    name=name,
-                    kind="stiffness",
-                    key=key,
-                    unit=key.unit,
-                    scale=scale,
-                    initial=start,
-                    zero_below=zero_below,
-                )
+        else:  # any other key: scaled by its start value, no snap to 0
+            kind, zero_below = "key", 0.0
+            scale = abs(start) if start > 0.0 else 1.0
+        out.append(
+            FitParameter(
+                name=name,
+                kind=kind,
+                key=key,
+                unit=key.unit,
+                scale=scale,
+                initial=start,
+                zero_below=zero_below,
             )
-        else:
-            out.append(
-                FitParameter(
-                    name=name,
-                    kind="key",
-                    key=key,
-                    unit=key.unit,
-                    scale=abs(start) if start > 0.0 else 1.0,
-                    initial=start,
-                )
-            )
+        )
     return tuple(out)
 
 

@@ -53,17 +53,16 @@ from flexarm.simulation.solution import (
     write_metadata,
 )
 
+# what this module defines, and the step budget of the private _setup (METHODS and
+# choose_method are flexarm.simulation.method's, documented and exported there)
 __all__ = [
     "DEFAULT_ATOL",
     "DEFAULT_BLOCK_SAMPLES",
     "DEFAULT_RTOL",
     "DEFAULT_SAMPLE_RATE",
-    "METHODS",
     "STEP_BUDGET_BASE",
     "STEP_BUDGET_PER_SECOND",
     "StreamedRun",
-    "arm_integrator",
-    "choose_method",
     "default_max_steps",
     "simulate",
     "simulate_to_csv",
@@ -475,9 +474,8 @@ def simulate_to_csv(
             raise
     extremes = None if not sink.n else (sink.tip_max, sink.e_first, sink.e_last)
     run = StreamedRun(
-        path=path, n_samples=sink.n, t_end=sink.t_end, status=res.status,
-        message=res.message, method=used, nfev=res.nfev, n_steps=res.n_accepted,
-        n_rejected=res.n_rejected, wall_time=wall, tip_max=sink.tip_max,
+        path=path, n_samples=sink.n, t_end=sink.t_end, **_counters(res, used, wall),
+        tip_max=sink.tip_max,
         energy_first=sink.e_first, energy_last=sink.e_last, metadata=meta,
         _summary=head.summary_of(sink.n, sink.t_end or 0.0, extremes),
     )  # fmt: skip
@@ -638,6 +636,20 @@ def _run(
     return res, f"scipy-{'Radau' if kind == 'radau' else 'DOP853'}"
 
 
+def _counters(res: IntegrationResult, used: str, wall: float) -> dict[str, Any]:
+    """How a run ended and what it cost, by the names of :class:`Solution` and
+    :class:`StreamedRun` (``used``: the method that ran; ``wall`` [s])."""
+    return {
+        "method": used,
+        "status": res.status,
+        "message": res.message,
+        "nfev": res.nfev,
+        "n_steps": res.n_accepted,
+        "n_rejected": res.n_rejected,
+        "wall_time": wall,
+    }
+
+
 def _solution(
     model: Any,
     plan: RunPlan,
@@ -685,13 +697,7 @@ def _solution(
         scenario=plan.scenario,
         rtol=float(rtol),
         atol=float(atol),
-        method=used,
-        status=res.status,
-        message=res.message,
-        nfev=res.nfev,
-        n_steps=res.n_accepted,
-        n_rejected=res.n_rejected,
-        wall_time=wall,
+        **_counters(res, used, wall),
         drive=drive.label,
         kp=drive.kp,
         kd=drive.kd,

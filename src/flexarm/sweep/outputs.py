@@ -220,16 +220,12 @@ def _servo_modes(
 def _release(model: ArmModel, s: RunSettings) -> dict[str, float]:
     from flexarm.simulation import simulate
 
-    gains: dict[str, object] = {}
-    if s.shafts == "servo":
-        gains = dict(zip(("kp", "kd"), s.gains(), strict=True))
     sol = simulate(
         model,
         RELEASE_DURATION if s.duration is None else s.duration,
         scenario="paper",
-        shafts=s.shafts,
         raise_on_failure=False,
-        **gains,  # type: ignore[arg-type]
+        **s.drive(),
     )
     y = np.asarray(sol.tip_deflection, dtype=float)
     return {
@@ -243,20 +239,16 @@ def _move(model: ArmModel, s: RunSettings) -> dict[str, object]:
     from flexarm.control import move
 
     target, move_time = s.move_goal()
-    gains: dict[str, object] = {}
-    if s.shafts == "servo":
-        gains = dict(zip(("kp", "kd"), s.gains(), strict=True))
     res = move(
         model,
         target=target,
         move_time=move_time,
-        shafts=s.shafts,
         shaper=s.shaper,
         shaper_modes=s.shaper_modes,
         duration=s.duration,
         tolerance=s.tolerance,
         raise_on_failure=False,
-        **gains,  # type: ignore[arg-type]
+        **s.drive(),
     )
     settle = res.settling_time_s
     return {

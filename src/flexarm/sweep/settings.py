@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 from flexarm import _validate as v
 from flexarm.description import ArmDescription
@@ -268,6 +269,19 @@ class RunSettings:
                     f"servo.{name}.*=VALUE)"
                 )
         return kp or (), kd or ()
+
+    def drive(self) -> dict[str, Any]:
+        """The drive options of a run: ``shafts``, with ``kp`` and ``kd`` for a servo.
+
+        Raises
+        ------
+        ParameterError
+            A servo without every gain (see :meth:`gains`).
+        """
+        if self.shafts != "servo":
+            return {"shafts": self.shafts}
+        kp, kd = self.gains()
+        return {"shafts": self.shafts, "kp": kp, "kd": kd}
 
     def move_goal(self) -> tuple[tuple[float, ...], float]:
         """``(target, move_time)`` of the move.
