@@ -16,6 +16,7 @@ from numpy.typing import ArrayLike
 from flexarm import _validate as checks
 from flexarm import _validate as v
 from flexarm._typing import FloatArray
+from flexarm.control._equality import FieldsEqual
 from flexarm.control.sensitivity import (
     InsensitivityBand,
     insensitivity_band,
@@ -39,7 +40,7 @@ def _readonly(values: ArrayLike, name: str) -> FloatArray:
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
-class Shaper:
+class Shaper(FieldsEqual):
     """An impulse sequence (input shaper), validated on construction.
 
     Attributes
@@ -103,20 +104,6 @@ class Shaper:
         object.__setattr__(self, "design_frequencies_hz", freqs)
         object.__setattr__(self, "design_damping", zetas)
         object.__setattr__(self, "vtol", vtol)
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, Shaper):
-            return NotImplemented
-        return (
-            self.type == other.type
-            and np.array_equal(self.times, other.times)
-            and np.array_equal(self.amplitudes, other.amplitudes)
-            and self.design_frequencies_hz == other.design_frequencies_hz
-            and self.design_damping == other.design_damping
-            and self.vtol == other.vtol
-        )
-
-    __hash__ = None  # type: ignore[assignment]
 
     @property
     def n_impulses(self) -> int:

@@ -30,6 +30,7 @@ import numpy as np
 
 from flexarm import _validate as v
 from flexarm._typing import ArrayLike, FloatArray
+from flexarm.control._equality import FieldsEqual
 from flexarm.control.impulses import Shaper
 from flexarm.exceptions import ParameterError
 from flexarm.simulation._reference import (
@@ -89,7 +90,7 @@ def _profile(tau: FloatArray, profile: str, order: int) -> FloatArray:
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
-class MoveProfile:
+class MoveProfile(FieldsEqual):
     """A rest-to-rest move of the shaft angles (MODEL.md §7), validated.
 
     Attributes
@@ -126,18 +127,6 @@ class MoveProfile:
         object.__setattr__(self, "target", target)
         object.__setattr__(self, "start", start)
         object.__setattr__(self, "move_time", v.positive("move_time", self.move_time))
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, MoveProfile):
-            return NotImplemented
-        return (
-            np.array_equal(self.target, other.target)
-            and np.array_equal(self.start, other.start)  # type: ignore[arg-type]
-            and self.move_time == other.move_time
-            and self.profile == other.profile
-        )
-
-    __hash__ = None  # type: ignore[assignment]
 
     @property
     def n_joints(self) -> int:
@@ -178,7 +167,7 @@ class MoveProfile:
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
-class ShapedMove:
+class ShapedMove(FieldsEqual):
     """A move convolved with an input shaper: ``sum_k A_k theta_ref(t - t_k)``.
 
     Attributes
@@ -197,13 +186,6 @@ class ShapedMove:
             raise ParameterError(f"`move` must be a MoveProfile; got {self.move!r}")
         if not isinstance(self.shaper, Shaper):
             raise ParameterError(f"`shaper` must be a Shaper; got {self.shaper!r}")
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, ShapedMove):
-            return NotImplemented
-        return self.move == other.move and self.shaper == other.shaper
-
-    __hash__ = None  # type: ignore[assignment]
 
     @property
     def n_joints(self) -> int:

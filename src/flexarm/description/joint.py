@@ -3,17 +3,17 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import ClassVar
 
 from flexarm._validate import non_negative, stiffness
+from flexarm.description._fields import Rule, RuledFields
 
 __all__ = ["Joint"]
 
 
 @dataclass(frozen=True, kw_only=True)
-class Joint:
+class Joint(RuledFields):
     """Joint i: drives link i through a torsional coupling spring.
 
     Attributes
@@ -30,7 +30,7 @@ class Joint:
     """
 
     #: Each validated field and its rule (applied here and by the arm file).
-    RULES: ClassVar[dict[str, Callable[[str, object], float]]] = {
+    RULES: ClassVar[dict[str, Rule]] = {
         "stiffness": stiffness,
         "hub_mass": non_negative,
         "hub_inertia": non_negative,
@@ -41,10 +41,6 @@ class Joint:
     hub_mass: float = 0.0
     hub_inertia: float = 0.0
     rotor_inertia: float = 0.0
-
-    def __post_init__(self) -> None:
-        for name, rule in self.RULES.items():
-            object.__setattr__(self, name, rule(name, getattr(self, name)))
 
     @property
     def clamped(self) -> bool:

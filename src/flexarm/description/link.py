@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
 from typing import ClassVar
 
 from flexarm._validate import link_scale, mode_count, positive
+from flexarm.description._fields import Rule, RuledFields
 
 __all__ = ["FlexibleLink"]
 
 
 @dataclass(frozen=True, kw_only=True)
-class FlexibleLink:
+class FlexibleLink(RuledFields):
     """One uniform flexible link.
 
     Attributes
@@ -35,7 +35,7 @@ class FlexibleLink:
     """
 
     #: Each validated field, its rule and unit (applied here and by the arm file).
-    RULES: ClassVar[dict[str, Callable[[str, object], float]]] = {
+    RULES: ClassVar[dict[str, Rule]] = {
         "length": partial(link_scale, unit="m"),
         "linear_density": partial(link_scale, unit="kg/m"),
         "flexural_rigidity": partial(link_scale, unit="N m^2"),
@@ -46,10 +46,6 @@ class FlexibleLink:
     linear_density: float
     flexural_rigidity: float
     modes: int = 2
-
-    def __post_init__(self) -> None:
-        for name, rule in self.RULES.items():
-            object.__setattr__(self, name, rule(name, getattr(self, name)))
 
     @property
     def mass(self) -> float:

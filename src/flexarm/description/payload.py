@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import ClassVar
 
 from flexarm._validate import non_negative
+from flexarm.description._fields import Rule, RuledFields
 
 __all__ = ["TipPayload"]
 
 
 @dataclass(frozen=True, kw_only=True)
-class TipPayload:
+class TipPayload(RuledFields):
     """A rigid payload clamped to the tip of link n.
 
     Attributes
@@ -24,14 +24,10 @@ class TipPayload:
     """
 
     #: Each validated field and its rule (applied here and by the arm file).
-    RULES: ClassVar[dict[str, Callable[[str, object], float]]] = {
+    RULES: ClassVar[dict[str, Rule]] = {
         "mass": non_negative,
         "inertia": non_negative,
     }
 
     mass: float = 0.0
     inertia: float = 0.0
-
-    def __post_init__(self) -> None:
-        for name, rule in self.RULES.items():
-            object.__setattr__(self, name, rule(name, getattr(self, name)))

@@ -2,18 +2,18 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import ClassVar
 
 from flexarm._validate import finite, non_negative, rigid_body_moments
+from flexarm.description._fields import Rule, RuledFields
 from flexarm.exceptions import ParameterError
 
 __all__ = ["TipLoad", "check_tip_load"]
 
 
 @dataclass(frozen=True, kw_only=True)
-class TipLoad:
+class TipLoad(RuledFields):
     """The rigid body clamped to a link's tip in the modal problem (MODEL.md §2).
 
     Attributes
@@ -27,7 +27,7 @@ class TipLoad:
     """
 
     #: Each validated field and its rule (applied here and by the arm file).
-    RULES: ClassVar[dict[str, Callable[[str, object], float]]] = {
+    RULES: ClassVar[dict[str, Rule]] = {
         "mass": non_negative,
         "inertia": non_negative,
         "coupling": finite,
@@ -37,9 +37,10 @@ class TipLoad:
     inertia: float = 0.0
     coupling: float = 0.0
 
+    PREFIX: ClassVar[str] = "tip."
+
     def __post_init__(self) -> None:
-        for name, rule in self.RULES.items():
-            object.__setattr__(self, name, rule(f"tip.{name}", getattr(self, name)))
+        super().__post_init__()
         rigid_body_moments("tip", self.mass, self.inertia, self.coupling)
 
 
