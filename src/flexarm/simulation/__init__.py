@@ -15,14 +15,13 @@ from flexarm.simulation.inputs import (
     step_torque,
     zero_torque,
 )
+from flexarm.simulation.method import METHODS, choose_method
 from flexarm.simulation.run import (
     DEFAULT_ATOL,
     DEFAULT_BLOCK_SAMPLES,
     DEFAULT_RTOL,
     DEFAULT_SAMPLE_RATE,
-    METHODS,
     StreamedRun,
-    choose_method,
     simulate,
     simulate_to_csv,
 )

@@ -45,7 +45,7 @@ from flexarm.simulation._setup import (
 )
 from flexarm.simulation.inputs import TorqueTable
 from flexarm.simulation.limits import check_output_size
-from flexarm.simulation.method import METHODS, arm_integrator, choose_method
+from flexarm.simulation.method import arm_integrator, choose_method
 from flexarm.simulation.solution import (
     CsvWriter,
     Solution,
