@@ -199,6 +199,7 @@ def assemble_model(
     coupling: bool = True,
     kinematics: str = "small-slope",
     basis: str = "paper",
+    shafts: str | None = None,
 ) -> ArmModel:
     """Assemble ``M(q), h(q, qd), g(q), K, D, Q`` of an n-link arm (MODEL.md §3–4).
 
@@ -227,11 +228,21 @@ def assemble_model(
         assembler of :mod:`flexarm.dynamics._consistent`. ``"rotation"`` and
         ``"foreshortening"`` apply one of the two corrections alone. ``K``, ``D``,
         ``Q``, the inertias and ``M(0)`` are the same for all four.
-    basis : {"paper", "hub"}, default "paper"
+    basis : {"paper", "hub", "pinned", "shaft", "auto"}, default "paper"
         Mode basis of the modal analysis (only when ``modes`` is None):
         ``"paper"`` MODEL.md §2, ``"hub"`` with joint i's hub inertia in link i's
-        base condition (:func:`flexarm.modal.analysis.modal_analysis`). ``K`` is
-        ``diag(P w^2)`` for both.
+        base condition (:func:`flexarm.modal.analysis.modal_analysis`);
+        ``"pinned"`` (hinged modes) and ``"shaft"`` (the coupling spring's modes),
+        both with each link's rotation against its shaft as a coordinate where the
+        shaft is a degree of freedom and the spring as a stiffness between it and
+        the link's base slope (:mod:`flexarm.modal.moment_free`, docs/modal.md §9);
+        ``"auto"`` the one that converges fastest for ``shafts``
+        (:func:`flexarm.modal.moment_free.auto_basis`). ``K`` is diagonal in the
+        model's coordinates for all of them.
+    shafts : {"free", "held", "servo"}, optional
+        The drive a drive basis is built for (a free massless shaft drops its
+        link's relative rotation, MODEL.md §5); required with ``basis="auto"``,
+        default ``"held"`` for ``"pinned"`` and ``"shaft"``, ignored otherwise.
 
     Returns
     -------
@@ -249,20 +260,50 @@ def assemble_model(
         raise ParameterError("`arm` must be an ArmDescription")
     kind, zeta = parse_damping(damping)
     rotation, foreshortening = kinematics_flags(kinematics)
-    from flexarm.modal.analysis import check_basis, modal_analysis
+    from flexarm.modal.analysis import modal_analysis
+    from flexarm.modal.moment_free import (
+        PinnedLinkModes,
+        auto_basis,
+        check_drive,
+        check_model_basis,
+        drive_modal_analysis,
+    )
 
-    basis = check_basis(basis)
+    basis = check_model_basis(basis)
+    if basis == "auto":
+        if shafts is None:
+            raise ParameterError(
+                "`basis='auto'` needs the drive: `shafts` 'free', 'held' or 'servo'"
+            )
+        basis = auto_basis(shafts)
     label_basis = basis
+    basis_shafts: str | None = None
     if modes is None:
-        modes = modal_analysis(arm, theta_ref=theta_ref, coupling=coupling, basis=basis)
+        if basis in ("pinned", "shaft"):
+            basis_shafts = check_drive("held" if shafts is None else shafts)
+            modes = drive_modal_analysis(
+                arm,
+                basis=basis,
+                shafts=basis_shafts,
+                theta_ref=theta_ref,
+                coupling=coupling,
+            )
+        else:
+            modes = modal_analysis(
+                arm, theta_ref=theta_ref, coupling=coupling, basis=basis
+            )
     elif theta_ref is not None or coupling is not True or basis != "paper":
         raise ParameterError(
             "`theta_ref`, `coupling` and `basis` apply only when `modes` is None "
             "(modal analysis)"
         )
     link_modes = _check_modes(arm, modes)
-    if any(lm.base_inertia != 0.0 for lm in link_modes):
+    if label_basis == "paper" and any(lm.base_inertia != 0.0 for lm in link_modes):
         label_basis = "hub"  # given modes with a base inertia (the hub basis)
+    if label_basis in ("paper", "hub"):
+        drive_built = [lm for lm in link_modes if isinstance(lm, PinnedLinkModes)]
+        if drive_built:  # given modes of a drive basis
+            label_basis, basis_shafts = drive_built[0].basis, drive_built[0].shafts
     k_diag = (
         np.concatenate([np.diag(lm.modal_stiffness) for lm in link_modes])
         if link_modes
@@ -288,4 +329,5 @@ def assemble_model(
         kernel_params=params,
         kinematics=kinematics,
         basis=label_basis,
+        basis_shafts=basis_shafts,
     )

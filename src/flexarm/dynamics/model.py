@@ -70,7 +70,14 @@ class ArmModel:
     basis : str
         The mode basis of the modal analysis: ``"paper"`` (MODEL.md §2, the
         default) or ``"hub"`` (hub inertia in the links' base conditions); for
-        modes passed in, ``"hub"`` if any carries a ``base_inertia``.
+        modes passed in, ``"hub"`` if any carries a ``base_inertia``; or a drive
+        basis, ``"pinned"`` or ``"shaft"`` (:mod:`flexarm.modal.moment_free`:
+        each link's rotation against its shaft a coordinate where the shaft is a
+        degree of freedom; docs/modal.md §9).
+    basis_shafts : str or None
+        The drive a drive basis was built for (``"free"``, ``"held"`` or
+        ``"servo"``; a free massless shaft drops its link's relative rotation);
+        None for ``"paper"`` and ``"hub"``, which fit every drive.
     kernels : module
         The kernel entry points (read-only): :mod:`flexarm.dynamics._entry` for
         every kinematics; the type of :attr:`kernel_params` picks the assembler
@@ -100,6 +107,7 @@ class ArmModel:
     kernel_params: _kernels.KernelParams | _consistent.ConsistentParams
     kinematics: str = "small-slope"
     basis: str = "paper"
+    basis_shafts: str | None = None
 
     def __post_init__(self) -> None:
         kinematics.kinematics_flags(self.kinematics)  # ParameterError if unknown

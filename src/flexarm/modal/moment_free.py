@@ -1,0 +1,359 @@
+"""The moment-free ("pinned") mode basis: hinged link modes plus the link's rotation.
+
+MODEL.md §2's basis gives link i the modes of the coupling spring at a fixed shaft,
+``EI phi''(0) = sigma phi'(0)``. Those represent the shaft turning against its link
+only through high elastic modes, so with free or servo shafts (MODEL.md §5, §7) they
+converge slowly (issue 13). The pinned basis spans instead
+
+    y_i(x) = a_i0 x + sum_j a_ij phi^h_ij(x),
+
+``x`` the rigid rotation of link i against its shaft and ``phi^h_ij`` the modes of
+the link with a moment-free base (``sigma = 0``) carrying the hub inertia ``J_h`` in
+its base condition, ``EI phi''(0) = -w^2 J_h phi'(0)`` (the hub basis at
+``sigma = 0``, docs/modal.md §8), beside the same tip load. The coupling spring is
+then a stiffness between the shaft and the link's base slope,
+``V_sigma = 1/2 sigma y_i'(0)^2 = 1/2 sigma (b^T a)^2`` with ``b = [1, phi^h'(0)]``
+(MODEL.md (19)), and ``K_i = diag(0, P w^h^2) + sigma b b^T`` is full on these
+amplitudes. The coordinates ``delta_i`` the model carries are the combinations that
+make the link's mass Gram (16) equal to ``P I`` and ``K_i`` diagonal, by a
+Rayleigh–Ritz step on the span: ``delta`` differs from ``a`` by a fixed linear map,
+which changes no whole-arm result (the span is what converges), and the kernels of
+:mod:`flexarm.dynamics` keep their diagonal ``K`` (docs/modal.md §9).
+
+Per link the span depends on the joint and the drive (docs/modal.md §9):
+
+* ``0 < sigma < inf`` and the shaft a degree of freedom (held, servo, or free with a
+  rotor inertia ``J_r > 0``): ``x`` and ``m - 1`` hinged modes (``m`` coordinates).
+* a free massless shaft (``J_r = 0``, any ``sigma > 0``): its spring carries no
+  torque (MODEL.md §5), ``y_i'(0) = 0`` exactly, and the shaft turns with the link:
+  the ``m`` hinged modes less their base rotation, ``phi^h - x phi^h'(0)``.
+* ``sigma = 0`` (a hinge): the ``m`` hinged modes, ``theta_i`` carrying the rigid
+  rotation (MODEL.md §5) — the hub basis at ``sigma = 0``.
+* ``sigma = inf`` with the shaft a degree of freedom: the clamped modes of
+  MODEL.md §2 (``phi'(0) = 0``; ``J_h`` has no effect there).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import eigh
+
+from flexarm._typing import ArrayLike, FloatArray
+from flexarm.description.arm import ArmDescription
+from flexarm.description.joint import Joint
+from flexarm.description.link import FlexibleLink
+from flexarm.description.tip_load import TipLoad
+from flexarm.exceptions import ParameterError
+from flexarm.modal.shapes import LinkModes
+
+__all__ = [
+    "DRIVES",
+    "MODEL_BASES",
+    "PinnedLinkModes",
+    "auto_basis",
+    "check_drive",
+    "check_model_basis",
+    "drive_link_modes",
+    "drive_modal_analysis",
+    "has_relative_rotation",
+]
+
+#: The drives (MODEL.md §5, §7).
+DRIVES = ("free", "held", "servo")
+
+#: The mode bases of :func:`flexarm.dynamics.assemble.assemble_model`: MODEL.md §2's
+#: (the default), the hub basis (docs/modal.md §8) and the two drive bases here.
+MODEL_BASES = ("paper", "hub", "pinned", "shaft")
+
+#: ``basis="auto"``: per drive, the basis that converges fastest (auto_basis).
+_AUTO = {"held": "hub", "free": "pinned", "servo": "shaft"}
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class PinnedLinkModes(LinkModes):
+    """Link modes spanned by the rigid rotation ``x`` and hinged modes.
+
+    The inherited ``beta_l``, ``coefficients`` and ``base_inertia`` describe the
+    hinged modes ``phi^h`` (``sigma = 0``, ``J_h`` in the base condition);
+    ``stiffness`` is the joint's coupling ``sigma``, which enters ``K`` only.
+
+    Attributes
+    ----------
+    combination : ndarray, shape (m, 1 + m_h)
+        Mode k is ``combination[k, 0] x + sum_j combination[k, 1 + j] phi^h_j(x)``
+        (first column in 1/m, the others dimensionless).
+    ritz_omega : ndarray, shape (m,)
+        The Ritz frequencies ``w_k`` [rad/s]: ``K_i = diag(P w_k^2)``, ascending
+        (0 for a rigid rotation against a spring of stiffness 0).
+    relative_rotation : bool
+        Whether the span holds the rotation of the link against its shaft.
+    basis : str
+        ``"pinned"`` (hinged elastic modes) or ``"shaft"`` (the spring's).
+    shafts : str
+        The drive the span was built for (``"free"``, ``"held"``, ``"servo"``).
+    """
+
+    combination: FloatArray
+    ritz_omega: FloatArray
+    relative_rotation: bool = True
+    basis: str = "pinned"
+    shafts: str = "held"
+
+    @property
+    def n_modes(self) -> int:
+        """Number of modes m (rows of :attr:`combination`)."""
+        return int(self.combination.shape[0])
+
+    @property
+    def omega(self) -> FloatArray:
+        """Ritz frequencies ``w_k`` [rad/s], shape (m,)."""
+        return self.ritz_omega
+
+    def shape(self, x: ArrayLike, derivative: int = 0) -> FloatArray:
+        """``d^k phi_j / dx^k`` at the points ``x`` [m], shape (m, len(x))."""
+        xs = np.atleast_1d(np.asarray(x, dtype=float))
+        hinged = super().shape(xs, derivative)
+        rigid = (xs, np.ones_like(xs), np.zeros_like(xs), np.zeros_like(xs))
+        rows = np.vstack([rigid[derivative][None, :], hinged])
+        return np.asarray(self.combination @ rows, dtype=float)
+
+    @property
+    def base_slope(self) -> FloatArray:  # type: ignore[override]
+        """``phi_j'(0)`` [1/m], shape (m,)."""
+        return self.shape([0.0], 1)[:, 0]
+
+    def stiffness_gram(self) -> FloatArray:
+        """Strain energy and coupling spring on the modes (17) [N m], shape (m, m).
+
+        ``int EI phi'' phi'' + sigma phi'(0) phi'(0)``; the spring term is left out
+        where the span has ``phi'(0) = 0`` (``sigma = inf`` and the free massless
+        shaft).
+        """
+        out = self.int_ei_ddphi_ddphi.copy()
+        if self.relative_rotation:
+            out += self.stiffness * np.outer(self.base_slope, self.base_slope)
+        return out
+
+    @property
+    def modal_stiffness(self) -> FloatArray:
+        """``K_i = diag(P w_k^2)`` [N/m], shape (m, m) (the Ritz coordinates)."""
+        return np.diag(self.scale * self.ritz_omega**2)
+
+
+def _spanned(
+    hinged: LinkModes,
+    sigma: float,
+    combination: FloatArray,
+    relative: bool,
+    labels: tuple[str, str],
+) -> PinnedLinkModes:
+    """Ritz step: the combinations of ``combination``'s span with ``G = P I``, diagonal K."""
+    trial = PinnedLinkModes(
+        length=hinged.length,
+        linear_density=hinged.linear_density,
+        flexural_rigidity=hinged.flexural_rigidity,
+        stiffness=sigma,
+        tip=hinged.tip,
+        scale=hinged.scale,
+        beta_l=hinged.beta_l,
+        coefficients=hinged.coefficients,
+        base_inertia=hinged.base_inertia,
+        combination=combination,
+        ritz_omega=np.zeros(combination.shape[0]),
+        relative_rotation=relative,
+        basis=labels[0],
+        shafts=labels[1],
+    )
+    gram = trial.mass_gram()
+    stiff = trial.stiffness_gram()
+    lam, vec = eigh(0.5 * (stiff + stiff.T), 0.5 * (gram + gram.T))
+    lam = np.maximum(lam, 0.0)
+    lam[lam <= 1e-12 * max(float(lam.max(initial=0.0)), 1e-300)] = 0.0
+    vec = vec * math.sqrt(hinged.scale)
+    comb = vec.T @ combination
+    tip = comb[:, 1:] @ hinged.tip_value + comb[:, 0] * hinged.length
+    comb = comb * np.where(tip < 0.0, -1.0, 1.0)[:, None]
+    return PinnedLinkModes(
+        length=trial.length,
+        linear_density=trial.linear_density,
+        flexural_rigidity=trial.flexural_rigidity,
+        stiffness=sigma,
+        tip=trial.tip,
+        scale=trial.scale,
+        beta_l=trial.beta_l,
+        coefficients=trial.coefficients,
+        base_inertia=trial.base_inertia,
+        combination=comb,
+        ritz_omega=np.sqrt(lam),
+        relative_rotation=relative,
+        basis=labels[0],
+        shafts=labels[1],
+    )
+
+
+def check_drive(drive: object) -> str:
+    """The name of a drive, ``"free"``, ``"held"`` or ``"servo"`` (case-insensitive).
+
+    Raises
+    ------
+    ParameterError
+        Anything else.
+    """
+    if isinstance(drive, str) and drive.strip().lower() in DRIVES:
+        return drive.strip().lower()
+    raise ParameterError(f"`shafts` must be one of {', '.join(DRIVES)}; got {drive!r}")
+
+
+def check_model_basis(basis: object, *, auto: bool = True) -> str:
+    """The name of a model basis of :data:`MODEL_BASES` (or ``"auto"``).
+
+    Raises
+    ------
+    ParameterError
+        Anything else.
+    """
+    names = (*MODEL_BASES, "auto") if auto else MODEL_BASES
+    if isinstance(basis, str) and basis.strip().lower() in names:
+        return basis.strip().lower()
+    raise ParameterError(f"`basis` must be one of {', '.join(names)}; got {basis!r}")
+
+
+def auto_basis(shafts: object) -> str:
+    """The basis ``basis="auto"`` takes for a drive (docs/validation.md "Mode bases").
+
+    ``"held"`` -> ``"hub"``, ``"free"`` -> ``"pinned"``, ``"servo"`` -> ``"shaft"``:
+    per drive the basis whose first two whole-arm frequencies converge fastest
+    with the number of modes per link (measured against the FE arm, tests in
+    tests/analysis/test_drive_bases.py).
+    """
+    return _AUTO[check_drive(shafts)]
+
+
+def has_relative_rotation(joint: Joint, shafts: str) -> bool:
+    """Whether link i's span holds its rotation against the shaft (module docstring).
+
+    True for ``0 < sigma < inf`` unless the shaft is free and massless (``J_r = 0``).
+    """
+    sigma = float(joint.stiffness)
+    massless_free = check_drive(shafts) == "free" and joint.rotor_inertia == 0.0
+    return 0.0 < sigma < math.inf and not massless_free
+
+
+def drive_link_modes(
+    link: FlexibleLink,
+    joint: Joint,
+    tip: TipLoad | None = None,
+    *,
+    basis: str = "pinned",
+    shafts: str = "held",
+    n_modes: int | None = None,
+    scale: float | None = None,
+) -> LinkModes:
+    """Modes of one link in the ``"pinned"`` or ``"shaft"`` basis (module docstring).
+
+    Parameters
+    ----------
+    link : FlexibleLink
+        The link; ``link.modes`` is the default number ``m`` of elastic modes.
+    joint : Joint
+        Its joint: ``stiffness`` ``sigma`` [N m/rad], ``hub_inertia`` ``J_h``
+        [kg m^2] (in the base condition), ``rotor_inertia`` ``J_r`` [kg m^2].
+    tip : TipLoad, optional
+        Tip body (MODEL.md §2); default none.
+    basis : {"pinned", "shaft"}
+        The elastic modes: hinged (``sigma = 0``) or the coupling spring's
+        (``sigma``), both with ``J_h`` in the base condition.
+    shafts : {"held", "free", "servo"}, default "held"
+        The drive: a free massless shaft drops the relative rotation (its spring
+        carries no torque, MODEL.md §5) and takes the hinged span.
+    n_modes : int, optional
+        ``m``, default ``link.modes``. Where the relative rotation is kept the
+        link has ``m + 1`` coordinates (the rotation is the shaft's own degree of
+        freedom, like the FE arm's shaft rotation).
+    scale : float, optional
+        ``P`` [kg] of (16); default the link mass.
+
+    Returns
+    -------
+    LinkModes
+        A :class:`PinnedLinkModes` (a relative rotation, or a free massless shaft),
+        else the plain hinged (``sigma = 0``) or clamped (``sigma = inf``) modes of
+        :func:`flexarm.modal.analysis.link_modes` with ``base_inertia = J_h``. Its
+        ``mass_gram()`` is ``P I`` and ``modal_stiffness`` is ``stiffness_gram()``,
+        diagonal.
+
+    Raises
+    ------
+    ParameterError
+        A bad ``basis``, ``shafts``, ``n_modes``, ``scale`` or tip load.
+    """
+    from flexarm.modal._args import check_n_modes
+    from flexarm.modal.analysis import link_modes
+
+    kind = check_model_basis(basis, auto=False)
+    if kind not in ("pinned", "shaft"):
+        raise ParameterError(f"`basis` must be 'pinned' or 'shaft'; got {basis!r}")
+    drive = check_drive(shafts)
+    m = link.modes if n_modes is None else check_n_modes(n_modes)
+    sigma = float(joint.stiffness)
+    j_h = float(joint.hub_inertia)
+    if has_relative_rotation(joint, drive):
+        elastic = link_modes(
+            link,
+            0.0 if kind == "pinned" else sigma,
+            tip,
+            n_modes=m,
+            scale=scale,
+            base_inertia=j_h,
+        )
+        return _spanned(elastic, sigma, np.eye(m + 1), True, (kind, drive))
+    if sigma > 0.0 and drive == "free" and joint.rotor_inertia == 0.0:
+        # a free massless shaft: hinged modes less their base rotation, y'(0) = 0
+        hinged = link_modes(link, 0.0, tip, n_modes=m, scale=scale, base_inertia=j_h)
+        comb = np.hstack([-hinged.shape([0.0], 1), np.eye(m)])
+        return _spanned(hinged, sigma, comb, False, (kind, drive))
+    # a hinge (sigma = 0, theta carries the rotation) or a clamp with the shaft a
+    # degree of freedom (sigma = inf, phi'(0) = 0): the hub basis is exact there
+    return link_modes(link, sigma, tip, n_modes=m, scale=scale, base_inertia=j_h)
+
+
+def drive_modal_analysis(
+    arm: ArmDescription,
+    *,
+    basis: str = "pinned",
+    shafts: str = "held",
+    theta_ref: ArrayLike | None = None,
+    coupling: bool = True,
+) -> tuple[LinkModes, ...]:
+    """``"pinned"`` or ``"shaft"`` modes of every link of ``arm`` under a drive.
+
+    Parameters
+    ----------
+    arm : ArmDescription
+        The arm.
+    basis : {"pinned", "shaft"}
+        See :func:`drive_link_modes`.
+    shafts : {"held", "free", "servo"}, default "held"
+        The drive of every joint.
+    theta_ref : array_like, shape (n,), optional
+        Reference joint angles [rad] of the tip loads (MODEL.md §2).
+    coupling : bool
+        Keep the ``MD`` coupling of the tip loads.
+
+    Returns
+    -------
+    tuple of LinkModes, length n
+    """
+    from flexarm.modal.loads import tip_loads
+
+    if not isinstance(arm, ArmDescription):
+        raise ParameterError("`arm` must be an ArmDescription")
+    tips = tip_loads(arm, theta_ref, coupling)
+    return tuple(
+        drive_link_modes(link, joint, tip, basis=basis, shafts=shafts)
+        for link, joint, tip in zip(arm.links, arm.joints, tips, strict=True)
+    )
