@@ -39,6 +39,7 @@ from flexarm.analysis import export
 from flexarm.analysis.outputs import output_rows, state_names
 from flexarm.analysis.whole_arm import (
     _central_difference,
+    _fits,
     _held_flags,
     gravity_stiffness,
     whole_arm_modes,
@@ -302,6 +303,7 @@ def linearize(
         raise ParameterError("`model` must be an ArmModel (see assemble_model)")
     held, label, kp_v, kd_v = _drive(model, shafts, kp, kd)
     n = model.n_links
+    _fits(model, ["servo" if label == "servo" else "held" if h else "free" for h in held])
     q = np.zeros(model.n_q) if q0 is None else np.asarray(q0, dtype=float)
     if q.shape != (model.n_q,) or not np.all(np.isfinite(q)):
         raise ParameterError(f"`q0` must be finite with shape ({model.n_q},)")
@@ -322,6 +324,8 @@ def linearize(
         D_full[:n, :n] += np.diag(kd_v)
     M_full = model.mass_matrix(q)
     M = M_full[np.ix_(idx, idx)]
+    if label == "servo" and _massless_shafts(model).size:
+        return _massless_servo(model, q, u, M_full, K_full, D_full, kp_v, kd_v, outputs)
     chol = cho_factor(M)
     r0 = model.input_matrix @ u - model.stiffness_matrix @ q - model.gravity_forces(q)
     qdd0 = cho_solve(chol, r0[idx])
@@ -386,6 +390,172 @@ def linearize(
         input_units=input_units,
         output_units=output_units,
         shafts=label,
+        frequencies_hz=np.asarray(freqs, dtype=float),
+        damping_ratios=zetas,
+        kp=kp_v,
+        kd=kd_v,
+        name=model.arm.name,
+        basis=model.basis,
+    )
+
+
+def _massless_shafts(model: ArmModel) -> np.ndarray:
+    """Joints whose servoed shaft is a massless degree of freedom of a drive basis.
+
+    In the ``"pinned"`` and ``"shaft"`` bases the link's rotation against its shaft
+    is a coordinate (0 < sigma < inf); with ``J_r = 0`` the shaft then carries no
+    inertia and ``M`` is singular along it (docs/modal.md §9).
+    """
+    from flexarm.modal.moment_free import has_relative_rotation
+
+    if model.basis_shafts is None:
+        return np.zeros(0, dtype=np.int64)
+    return np.array(
+        [
+            i
+            for i, j in enumerate(model.arm.joints)
+            if j.rotor_inertia == 0.0 and has_relative_rotation(j, "servo")
+        ],
+        dtype=np.int64,
+    )
+
+
+def _massless_servo(
+    model: ArmModel,
+    q: FloatArray,
+    u: FloatArray,
+    M: FloatArray,
+    K: FloatArray,
+    D: FloatArray,
+    kp_v: FloatArray,
+    kd_v: FloatArray,
+    outputs: str | Sequence[str] | None,
+) -> LinearModel:
+    """The servo loop with massless shafts: a first-order state per shaft.
+
+    ``M`` (n_q, n_q) is singular along each massless shaft's rotation ``N_s`` (the
+    shaft turning, its link still). With ``q = V r + N s``, ``s`` the massless shaft
+    angles (``N`` has the identity on their rows, ``V`` selects the other
+    coordinates), ``M`` becomes ``diag(M_rr, 0)`` and the shaft rows are first order,
+
+        D_ss sd = B_s u - K_sr r - K_ss s - D_sr rd,
+        M_rr rdd = B_r u - K_rr r - K_rs s - D_rr rd - D_rs sd,
+
+    the state is ``x = [r, rd, s]`` (``2 n_q - n_s``). The ``r`` of a link with a
+    massless shaft is its coordinate in the frame that turns with the link
+    (``delta + theta_i e``, named ``delta_i_j_link``).
+    """
+    from scipy.linalg import eigh
+
+    n = model.n_links
+    n_q = model.n_q
+    s_idx = _massless_shafts(model)
+    ns = s_idx.size
+    r_idx = np.setdiff1d(np.arange(n_q), s_idx)
+    nr = r_idx.size
+    r0 = model.input_matrix @ u - model.stiffness_matrix @ q - model.gravity_forces(q)
+    if np.abs(r0).max(initial=0.0) > 1e-9 * max(1.0, float(np.abs(K).max())):
+        raise ParameterError(
+            "servo shafts without inertia (J_r = 0) in a drive basis linearise "
+            "about an equilibrium only (q0, u0 at rest)"
+        )
+    lam, vec = eigh(M)
+    top = float(lam.max())
+    if lam[ns - 1] > 1e-9 * top or (nr and lam[ns] <= 1e-9 * top):
+        raise ParameterError(
+            "the mass matrix is not singular along the massless shafts alone; "
+            "give the rotors an inertia or use basis='hub'"
+        )
+    null = vec[:, :ns]
+    N = null @ np.linalg.inv(null[s_idx, :])
+    T = np.zeros((n_q, n_q))
+    T[r_idx, np.arange(nr)] = 1.0
+    T[:, nr:] = N
+    Mt, Kt, Dt = T.T @ M @ T, T.T @ K @ T, T.T @ D @ T
+    Q = model.input_matrix
+    Bq = np.hstack([Q @ np.diag(kp_v), Q @ np.diag(kd_v)])
+    Bt = T.T @ Bq
+    Dss = Dt[nr:, nr:]
+    if np.any(kd_v[s_idx] <= 0.0):
+        raise ParameterError(
+            "servo shafts without inertia (J_r = 0) in a drive basis need kd > 0 "
+            "(a massless shaft's equation is first order in its angle)"
+        )
+    g_r = -np.linalg.solve(Dss, Kt[nr:, :nr])
+    g_rd = -np.linalg.solve(Dss, Dt[nr:, :nr])
+    g_s = -np.linalg.solve(Dss, Kt[nr:, nr:])
+    g_u = np.linalg.solve(Dss, Bt[nr:])
+    chol = cho_factor(Mt[:nr, :nr])
+    d_rs = Dt[:nr, nr:]
+    A = np.zeros((2 * nr + ns, 2 * nr + ns))
+    A[:nr, nr : 2 * nr] = np.eye(nr)
+    A[nr : 2 * nr, :nr] = -cho_solve(chol, Kt[:nr, :nr] + d_rs @ g_r)
+    A[nr : 2 * nr, nr : 2 * nr] = -cho_solve(chol, Dt[:nr, :nr] + d_rs @ g_rd)
+    A[nr : 2 * nr, 2 * nr :] = -cho_solve(chol, Kt[:nr, nr:] + d_rs @ g_s)
+    A[2 * nr :, :nr] = g_r
+    A[2 * nr :, nr : 2 * nr] = g_rd
+    A[2 * nr :, 2 * nr :] = g_s
+    B = np.zeros((A.shape[0], 2 * n))
+    B[nr : 2 * nr] = cho_solve(chol, Bt[:nr] - d_rs @ g_u)
+    B[2 * nr :] = g_u
+    # the physical state from x: q = V r + N s, qd = V rd + N sd
+    to_q = np.hstack([T[:, :nr], np.zeros((n_q, nr)), N])
+    to_qd = np.hstack([N @ g_r, T[:, :nr] + N @ g_rd, N @ g_s])
+    names, units = state_names(model)
+    coords = [names[k] for k in r_idx]
+    link_rows = {int(k) for k in np.flatnonzero(np.any(N[:, :] != 0.0, axis=1))}
+    coords = [
+        f"{c}_link" if int(k) in link_rows and c.startswith("delta") else c
+        for c, k in zip(coords, r_idx, strict=True)
+    ]
+    states = (
+        *coords,
+        *(f"{c}_dot" for c in coords),
+        *(names[k] for k in s_idx),
+    )
+    state_units = (
+        *(units[k] for k in r_idx),
+        *(units[n_q + k] for k in r_idx),
+        *(units[k] for k in s_idx),
+    )
+    labels = model.state_labels
+    state_labels = (
+        *(labels[k] for k in r_idx),
+        *(labels[n_q + k] for k in r_idx),
+        *(labels[k] for k in s_idx),
+    )
+    if isinstance(outputs, str) and outputs.strip() == "states":
+        out_names: tuple[str, ...] = states
+        C = np.eye(A.shape[0])
+        Dy = np.zeros((A.shape[0], B.shape[1]))
+        output_units = state_units
+    else:
+        out_names = _output_list(outputs, n, False, names)
+        C_phys, output_units = output_rows(
+            model, out_names, q, np.ones(2 * n_q, dtype=bool)
+        )
+        C = C_phys[:, :n_q] @ to_q + C_phys[:, n_q:] @ to_qd
+        Dy = C_phys[:, n_q:] @ (N @ g_u)
+    freqs, zetas = _oscillatory(np.linalg.eigvals(A))
+    return LinearModel(
+        A=A,
+        B=B,
+        C=C,
+        D=Dy,
+        q0=q,
+        u0=u,
+        free=np.ones(n_q, dtype=bool),
+        state_labels=state_labels,
+        states=states,
+        inputs=(
+            *(f"theta_ref_{i + 1}" for i in range(n)),
+            *(f"theta_ref_{i + 1}_dot" for i in range(n)),
+        ),
+        outputs=out_names,
+        state_units=state_units,
+        input_units=("rad",) * n + ("rad/s",) * n,
+        output_units=output_units,
+        shafts="servo",
         frequencies_hz=np.asarray(freqs, dtype=float),
         damping_ratios=zetas,
         kp=kp_v,

@@ -135,6 +135,13 @@ def _held_flags(model: ArmModel, shafts: object) -> tuple[tuple[bool, ...], str]
     )
 
 
+def _fits(model: ArmModel, drives: Sequence[str]) -> None:
+    """ParameterError if the model's drive basis was built for another drive."""
+    from flexarm.modal.moment_free import check_basis_drive
+
+    check_basis_drive(model.arm, model.basis, model.basis_shafts, drives)
+
+
 def whole_arm_modes(
     model: ArmModel,
     shafts: str | Sequence[bool] = "free",
@@ -182,6 +189,7 @@ def whole_arm_modes(
     if not isinstance(model, ArmModel):
         raise ParameterError("`model` must be an ArmModel (see assemble_model)")
     held, label = _held_flags(model, shafts)
+    _fits(model, ["held" if h else "free" for h in held])
     if theta_ref is not None:
         if q0 is not None:
             raise ParameterError("give `q0` or `theta_ref`, not both")

@@ -55,6 +55,7 @@ __all__ = [
     "MODEL_BASES",
     "PinnedLinkModes",
     "auto_basis",
+    "check_basis_drive",
     "check_drive",
     "check_model_basis",
     "drive_link_modes",
@@ -357,3 +358,29 @@ def drive_modal_analysis(
         drive_link_modes(link, joint, tip, basis=basis, shafts=shafts)
         for link, joint, tip in zip(arm.links, arm.joints, tips, strict=True)
     )
+
+
+def check_basis_drive(
+    arm: ArmDescription, basis: str, built: str | None, drives: Sequence[str]
+) -> None:
+    """Refuse a drive basis built for another drive where that changes the span.
+
+    A free massless shaft has no relative rotation in its link's span (its spring
+    carries no torque, MODEL.md §5); held and servo shafts need it. ``built`` is the
+    drive the basis was built for (None: ``"paper"``/``"hub"``, which fit every
+    drive), ``drives`` one of ``"free"``, ``"held"``, ``"servo"`` per joint.
+
+    Raises
+    ------
+    ParameterError
+        The model cannot represent ``drives``.
+    """
+    if built is None:
+        return
+    for i, (joint, drive) in enumerate(zip(arm.joints, drives, strict=True)):
+        if has_relative_rotation(joint, drive) != has_relative_rotation(joint, built):
+            raise ParameterError(
+                f"the {basis!r} basis was built for shafts={built!r}, which at "
+                f"joint {i + 1} spans other link motions than shafts={drive!r}; "
+                f"assemble the model with shafts={drive!r} (or basis='auto')"
+            )
