@@ -76,9 +76,13 @@ ARMS = {
 
 
 def _oscillatory_hz(poles: np.ndarray, count: int = 2) -> np.ndarray:
-    """The lowest ``count`` non-zero oscillatory eigenvalues as |lambda|/(2 pi) [Hz]."""
+    """The lowest ``count`` non-zero oscillatory eigenvalues as |lambda|/(2 pi) [Hz].
+
+    Mechanism (zero) eigenvalues come out of the pencils at round-off, |lambda| <
+    1e-5 1/s here; every oscillatory eigenvalue of these arms is above 0.5 1/s.
+    """
     mag = np.abs(poles)
-    keep = (poles.imag > 1e-9 * mag) & (mag > 1e-6 * mag.max())
+    keep = (poles.imag > 1e-9 * mag) & (mag > 1e-3)
     return np.sort(mag[keep])[:count] / (2.0 * math.pi)
 
 

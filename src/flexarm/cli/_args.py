@@ -38,6 +38,7 @@ __all__ = [
     "gains",
     "joint_gains",
     "load_arm",
+    "model_basis",
     "mode_count",
     "number",
     "number_list",
@@ -309,15 +310,35 @@ def add_kinematics(
 
 def add_basis(
     parser: argparse.ArgumentParser,
-    help: str = "mode basis of the links: paper (default, MODEL.md §2) or hub (the "
-    "joint's hub inertia in the link's base condition: faster convergence with "
-    "held shafts; docs/validation.md, Mode bases)",
+    help: str = "mode basis of the links: paper (default, MODEL.md §2), hub (the "
+    "joint's hub inertia in the link's base condition: held shafts), pinned "
+    "(hinged modes and each link's rotation against its shaft: free shafts), shaft "
+    "(the spring's modes and that rotation: servo shafts) or auto (the one of the "
+    "drive; docs/validation.md, Mode bases)",
 ) -> None:
-    """``--basis paper|hub`` (default paper): the link mode basis
-    (:func:`flexarm.modal.analysis.modal_analysis`)."""
-    from flexarm.modal.analysis import BASES
+    """``--basis paper|hub|pinned|shaft|auto`` (default paper): the link mode basis
+    (:func:`flexarm.dynamics.assemble.assemble_model`)."""
+    from flexarm.modal.moment_free import MODEL_BASES
 
-    parser.add_argument("--basis", choices=BASES, default="paper", help=help)
+    parser.add_argument(
+        "--basis", choices=(*MODEL_BASES, "auto"), default="paper", help=help
+    )
+
+
+def model_basis(
+    basis: str, shafts: str, arm: ArmDescription, *, time_domain: bool = False
+) -> tuple[str, str]:
+    """``(basis, shafts)`` for ``assemble_model`` from ``--basis`` and the drive.
+
+    ``auto`` becomes the drive's basis (:func:`flexarm.modal.moment_free.auto_basis`,
+    ``time_domain`` for the commands that integrate); the drive is what a drive
+    basis is built for.
+    """
+    from flexarm.modal.moment_free import auto_basis
+
+    if basis == "auto":
+        basis = auto_basis(shafts, arm, time_domain=time_domain)
+    return basis, shafts
 
 
 #: The integrators ``--method`` chooses from.

@@ -137,8 +137,13 @@ def run(args: argparse.Namespace) -> int:
     if args.input is not None and not args.bode:
         raise ParameterError("`--input` chooses the inputs of `--bode`; give `--bode`")
     _args.check_output_dirs(("--out", out), ("--bode", args.bode))
+    basis, shafts = _args.model_basis(args.basis, args.shafts, arm)
     model = assemble_model(
-        arm, damping=args.damping, kinematics=args.kinematics, basis=args.basis
+        arm,
+        damping=args.damping,
+        kinematics=args.kinematics,
+        basis=basis,
+        shafts=shafts,
     )
     lin = linearize(model, shafts=args.shafts, kp=kp, kd=kd, outputs=args.outputs)
     columns = _bode_inputs(lin.inputs, args.input) if args.bode else []

@@ -63,8 +63,10 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     )
     _args.add_basis(
         parser,
-        help="with --whole-arm: the link mode basis, paper (default, MODEL.md §2) or "
-        "hub (the joint's hub inertia in the link's base condition)",
+        help="with --whole-arm: the link mode basis, paper (default, MODEL.md §2), "
+        "hub (the joint's hub inertia in the link's base condition), pinned or "
+        "shaft (each link's rotation against its shaft a coordinate, with hinged or "
+        "spring modes) or auto (the one of the drive: held hub, free pinned)",
     )
     parser.set_defaults(basis=None)
 
@@ -196,20 +198,26 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError("`--shafts` needs `--whole-arm`")
     if args.basis is not None and not args.whole_arm:
         raise ParameterError("`--basis` needs `--whole-arm`")
-    basis = args.basis or "paper"
     arm = _args.load_arm(args)
+    basis, drive = _args.model_basis(args.basis or "paper", args.shafts or "held", arm)
     theta = _args.theta_ref(args.theta_ref, arm.n_links)
     coupling = not args.no_coupling
 
     from flexarm._jit import interpreted
     from flexarm.modal.analysis import modal_analysis
+    from flexarm.modal.moment_free import drive_modal_analysis
 
     # one arm's link modes take milliseconds as Python: no numba start-up for them
     # (issue 11, instant start); the compiled kernels agree to rounding
     with interpreted():
-        link_modes = modal_analysis(
-            arm, theta_ref=theta, coupling=coupling, basis=basis
-        )
+        if basis in ("pinned", "shaft"):  # built for the drive (docs/modal.md §9)
+            link_modes = drive_modal_analysis(
+                arm, basis=basis, shafts=drive, theta_ref=theta, coupling=coupling
+            )
+        else:
+            link_modes = modal_analysis(
+                arm, theta_ref=theta, coupling=coupling, basis=basis
+            )
     report = modes_report(arm, link_modes)
     if args.whole_arm:
         report["basis"] = basis  # the link modes below are of this basis

@@ -130,6 +130,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     _args.add_modes(parser)
     _args.add_integration(parser)
     _args.add_kinematics(parser)
+    _args.add_basis(parser)
     parser.add_argument(
         "--out",
         metavar="FILE.csv",
@@ -244,7 +245,14 @@ def run(args: argparse.Namespace) -> int:
     design = _design(args)
     out = Path(args.out) if args.out else None
     _args.check_output_dirs(("--out", out), ("--plot", args.plot))  # before the run
-    model = assemble_model(arm, damping=args.damping, kinematics=args.kinematics)
+    basis, shafts = _args.model_basis(args.basis, args.shafts, arm, time_domain=True)
+    model = assemble_model(
+        arm,
+        damping=args.damping,
+        kinematics=args.kinematics,
+        basis=basis,
+        shafts=shafts,
+    )
     options: dict[str, Any] = {
         "target": target,
         "move_time": args.move_time,

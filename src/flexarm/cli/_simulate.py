@@ -90,8 +90,13 @@ def run(args: argparse.Namespace) -> int:
     arm = _args.load_arm(args)
     kp, kd = _args.servo_gains(args, arm.n_links)
     torque = parse_torque_spec(args.torque, arm.n_links)
+    basis, shafts = _args.model_basis(args.basis, args.shafts, arm, time_domain=True)
     model = assemble_model(
-        arm, damping=args.damping, kinematics=args.kinematics, basis=args.basis
+        arm,
+        damping=args.damping,
+        kinematics=args.kinematics,
+        basis=basis,
+        shafts=shafts,
     )
     out = Path(args.out) if args.out else None
     _args.check_output_dirs(("--out", out), ("--plot", args.plot))  # before the run

@@ -66,6 +66,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         help="kinematics of the simulated release runs: small-slope (MODEL.md §3), "
         "consistent (second order in the slopes) or both side by side (default)",
     )
+    _args.add_basis(parser)
     parser.add_argument("--no-plot", action="store_true", help="do not draw the plot")
 
 
@@ -86,6 +87,7 @@ def _study(
             else (args.kinematics,)
         ),
         progress=bar,
+        basis=args.basis,
     )
 
 
@@ -115,6 +117,11 @@ def run(args: argparse.Namespace) -> int:
         def text(reach: list[int | None], top: int = conv.modes[-1]) -> str:
             return ", ".join(f">{top}" if r is None else str(r) for r in reach)
 
+        if args.basis != "paper":  # auto: the drive's basis (docs/modal.md §9)
+            from flexarm.modal.moment_free import auto_basis
+
+            name = auto_basis(case) if args.basis == "auto" else args.basis
+            print(f"shafts {case}: basis {name}")
         print(
             f"shafts {case}: FE f [Hz] = "
             + ", ".join(f"{w / (2 * math.pi):.5g}" for w in conv.reference)
@@ -127,6 +134,7 @@ def run(args: argparse.Namespace) -> int:
             f"{r.simulated_fit.dominant_frequency / (2 * math.pi):.5g} Hz vs FE "
             f"{r.reference_dominant / (2 * math.pi):.5g} Hz "
             f"({r.frequency_error:+.2%})"
+            + ("" if r.basis == "paper" else f", basis {r.basis}")
         )
     if not args.no_responses and not study.responses:
         print("release scenario skipped: joint 1 has sigma = 0 (no static deflection)")

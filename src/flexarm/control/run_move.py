@@ -209,7 +209,11 @@ def _design_model(model: ArmModel, design_stiffness: object) -> ArmModel:
 
     arm = model.arm.with_stiffness(design_stiffness)  # type: ignore[arg-type]
     return assemble_model(
-        arm, damping=model.damping, kinematics=model.kinematics, basis=model.basis
+        arm,
+        damping=model.damping,
+        kinematics=model.kinematics,
+        basis=model.basis,
+        shafts=model.basis_shafts,
     )
 
 

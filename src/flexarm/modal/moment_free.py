@@ -40,7 +40,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import eigh
 
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm.description.arm import ArmDescription
@@ -169,6 +168,8 @@ def _spanned(
         basis=labels[0],
         shafts=labels[1],
     )
+    from scipy.linalg import eigh
+
     gram = trial.mass_gram()
     stiff = trial.stiffness_gram()
     lam, vec = eigh(0.5 * (stiff + stiff.T), 0.5 * (gram + gram.T))
@@ -223,15 +224,31 @@ def check_model_basis(basis: object, *, auto: bool = True) -> str:
     raise ParameterError(f"`basis` must be one of {', '.join(names)}; got {basis!r}")
 
 
-def auto_basis(shafts: object) -> str:
+def auto_basis(
+    shafts: object, arm: ArmDescription | None = None, *, time_domain: bool = False
+) -> str:
     """The basis ``basis="auto"`` takes for a drive (docs/validation.md "Mode bases").
 
     ``"held"`` -> ``"hub"``, ``"free"`` -> ``"pinned"``, ``"servo"`` -> ``"shaft"``:
     per drive the basis whose first two whole-arm frequencies converge fastest
     with the number of modes per link (measured against the FE arm, tests in
-    tests/analysis/test_drive_bases.py).
+    tests/analysis/test_drive_bases.py). In the time domain (``time_domain=True``,
+    with the ``arm``) a servo arm with a massless shaft (``J_r = 0``,
+    ``0 < sigma < inf``) takes ``"hub"``: the shaft basis makes its mass matrix
+    singular there (the shaft's equation is first order), which the linear
+    analysis handles and the integrators do not.
     """
-    return _AUTO[check_drive(shafts)]
+    drive = check_drive(shafts)
+    if time_domain and drive == "servo" and arm is not None:
+        if _massless_relative(arm):
+            return "hub"
+    return _AUTO[drive]
+
+
+def _massless_relative(arm: ArmDescription) -> bool:
+    return any(
+        j.rotor_inertia == 0.0 and has_relative_rotation(j, "servo") for j in arm.joints
+    )
 
 
 def has_relative_rotation(joint: Joint, shafts: str) -> bool:
@@ -361,7 +378,12 @@ def drive_modal_analysis(
 
 
 def check_basis_drive(
-    arm: ArmDescription, basis: str, built: str | None, drives: Sequence[str]
+    arm: ArmDescription,
+    basis: str,
+    built: str | None,
+    drives: Sequence[str],
+    *,
+    time_domain: bool = False,
 ) -> None:
     """Refuse a drive basis built for another drive where that changes the span.
 
@@ -384,3 +406,75 @@ def check_basis_drive(
                 f"joint {i + 1} spans other link motions than shafts={drive!r}; "
                 f"assemble the model with shafts={drive!r} (or basis='auto')"
             )
+        if (
+            time_domain
+            and drive == "servo"
+            and joint.rotor_inertia == 0.0
+            and has_relative_rotation(joint, drive)
+        ):
+            raise ParameterError(
+                f"the {basis!r} basis gives servo shaft {i + 1} without "
+                "rotor inertia no mass (a first-order equation the integrators do "
+                "not solve); simulate it in basis 'hub' or 'paper' (basis='auto' "
+                "does), or linearize it"
+            )
+
+
+def static_tip_projection(lm: LinkModes, sigma: float) -> tuple[float, FloatArray]:
+    """The static tip-force deflection of a link in a span without base slope.
+
+    For a link whose span has ``y'(0) = 0`` and whose joint angle ``theta_i`` turns
+    its base (a free massless shaft, :func:`drive_link_modes`), the exact static
+    deflection of a unit tip force on the link with base spring ``sigma`` and fixed
+    shaft (the FE arm's initial state, MODEL.md §5,
+    :func:`flexarm.fe.response.paper_initial_displacement`),
+    ``y(x) = x^2 (3 l - x) / (6 EI) + l x / sigma``, projected onto
+    ``theta_i x + sum_j phi_j(x) delta_j`` in the inner product of (16) (with the
+    tip body and ``J_h``): the amplitudes of the whole-arm modes it excites.
+
+    Returns
+    -------
+    theta : float
+        ``theta_i`` per unit force [rad/N].
+    delta : ndarray, shape (m,)
+        The modal coordinates per unit force [m/N].
+    """
+    length, ei = lm.length, lm.flexural_rigidity
+    compliance = 1.0 / sigma if 0.0 < sigma < math.inf else 0.0
+    x, w = lm._quadrature
+    tip = lm.tip
+
+    def funcs(points: FloatArray, k: int) -> FloatArray:
+        pts = np.asarray(points, dtype=float)
+        rigid = (pts, np.ones_like(pts))[k]
+        return np.vstack([rigid[None, :], lm.shape(pts, k)])
+
+    def exact(points: FloatArray, k: int) -> FloatArray:
+        p = np.asarray(points, dtype=float)
+        if k == 0:
+            return p * p * (3.0 * length - p) / (6.0 * ei) + length * p * compliance
+        return p * (2.0 * length - p) / (2.0 * ei) + length * compliance
+
+    def inner(a0: FloatArray, a1: FloatArray, ends: tuple[FloatArray, ...]) -> FloatArray:
+        va, sa, ba = ends
+        out = lm.linear_density * (a0 * w) @ a1.T
+        out = out + tip.mass * np.outer(va[0], va[1]) + tip.inertia * np.outer(
+            sa[0], sa[1]
+        )
+        out = out + tip.coupling * (np.outer(va[0], sa[1]) + np.outer(sa[0], va[1]))
+        return out + lm.base_inertia * np.outer(ba[0], ba[1])
+
+    f0 = funcs(x, 0)
+    fl, fs, fb = funcs([length], 0)[:, 0], funcs([length], 1)[:, 0], funcs([0.0], 1)[
+        :, 0
+    ]
+    gram = inner(f0, f0, ((fl, fl), (fs, fs), (fb, fb)))
+    y0 = exact(x, 0)[None, :]
+    yl, ys, yb = (
+        exact(np.array([length]), 0),
+        exact(np.array([length]), 1),
+        exact(np.array([0.0]), 1),
+    )
+    rhs = inner(f0, y0, ((fl, yl), (fs, ys), (fb, yb)))[:, 0]
+    coef = np.linalg.solve(gram, rhs)
+    return float(coef[0]), coef[1:]

@@ -140,6 +140,7 @@ class _Models:
                     damping=self.base.damping,
                     kinematics=self.base.kinematics,
                     basis=self.base.basis,
+                    shafts=self.base.basis_shafts,
                 )
             return self._cache[key]
 

@@ -535,6 +535,18 @@ def _plan(
             f"{type(model).__name__}"
         )
     drive = resolve_drive(model, shafts, theta_ref, kp, kd, state_feedback)
+    from flexarm.modal.moment_free import check_basis_drive
+
+    check_basis_drive(  # a drive basis fits the drive it was built for (issue 13)
+        model.arm,
+        model.basis,
+        model.basis_shafts,
+        [
+            "servo" if drive.label == "servo" else "held" if h else "free"
+            for h in drive.held
+        ],
+        time_domain=True,
+    )
     if drive.label == "servo":
         if torque is not None:
             raise ParameterError(

@@ -80,7 +80,20 @@ def static_tip_deflection_state(
             "inf gives none)"
         )
     q0 = np.zeros(model.n_q)
-    q0[off : off + m] = shape * (d / compliance)
+    sigma = float(model.arm.joints[link].stiffness)
+    if getattr(lm, "relative_rotation", True) or not 0.0 < sigma < math.inf:
+        q0[off : off + m] = shape * (d / compliance)
+        return q0, np.zeros(model.n_q)
+    # a drive basis with a free massless shaft (docs/modal.md §9): the span has
+    # y'(0) = 0 and theta_i turns the link's base; the exact static deflection
+    # (base spring, fixed shaft, as the FE arm starts) is projected onto it
+    from flexarm.modal.moment_free import static_tip_projection
+
+    theta, delta = static_tip_projection(lm, sigma)
+    length, ei = float(lm.length), float(lm.flexural_rigidity)
+    force = d / (length**3 / (3.0 * ei) + length * length / sigma)
+    q0[off : off + m] = delta * force
+    q0[link] = theta * force
     return q0, np.zeros(model.n_q)
 
 

@@ -95,12 +95,19 @@ def _assumed_modes_frequencies(
     shafts: str,
     theta_ref: FloatArray | None,
     zero_below: float,
+    basis: str = "paper",
 ) -> FloatArray:
     """Non-zero whole-arm frequencies [rad/s] of the assumed-modes model, ascending."""
     from flexarm.analysis.whole_arm import whole_arm_modes
     from flexarm.dynamics.assemble import assemble_model
 
-    model = assemble_model(arm.with_modes(modes), damping="none", theta_ref=theta_ref)
+    model = assemble_model(
+        arm.with_modes(modes),
+        damping="none",
+        theta_ref=theta_ref,
+        basis=basis,
+        shafts=shafts,
+    )
     result = whole_arm_modes(model, shafts=shafts, theta_ref=theta_ref)
     hz = np.sort(np.asarray(result.frequencies_hz, dtype=float))
     w = 2.0 * math.pi * hz
@@ -115,6 +122,7 @@ def frequency_convergence(
     n_frequencies: int = 4,
     n_elements: Sequence[int] = (16, 32),
     theta_ref: ArrayLike | None = None,
+    basis: str = "paper",
 ) -> FrequencyConvergence:
     """Assumed-modes whole-arm frequencies for 1..``modes_max`` modes vs the FE.
 
@@ -132,6 +140,9 @@ def frequency_convergence(
         FE meshes (elements per link), each twice the previous.
     theta_ref : array_like, shape (n,), optional
         Configuration [rad] of the linearisation and of the tip loads.
+    basis : str, optional
+        Mode basis of the assumed-modes models (``assemble_model``'s, built for
+        ``shafts``; ``"auto"`` per drive, docs/modal.md §9); default MODEL.md's.
 
     Returns
     -------
@@ -159,7 +170,8 @@ def frequency_convergence(
     zero_below = 1e-3 * float(fe.extrapolated[0])
     rows = []
     for m in range(1, m_max + 1):
-        w = _assumed_modes_frequencies(arm, m, case, th, zero_below)[:n_frequencies]
+        w = _assumed_modes_frequencies(arm, m, case, th, zero_below, basis)
+        w = w[:n_frequencies]
         rows.append(np.r_[w, np.full(n_frequencies - w.size, np.nan)])
     return FrequencyConvergence(
         shafts=case,

@@ -74,6 +74,8 @@ class ResponseComparison:
         Sum-of-sines fits of both signals.
     reference_dominant : float
         Dominant FE frequency of the signal [rad/s] (largest modal participation).
+    basis : str
+        Mode basis of the simulated model (``ArmModel.basis``).
     """
 
     shafts: str
@@ -87,6 +89,7 @@ class ResponseComparison:
     reference_fit: SineFit
     reference_dominant: float
     kinematics: str = "small-slope"
+    basis: str = "paper"
 
     @property
     def duration(self) -> float:
@@ -148,6 +151,7 @@ def response_comparison(
     n_sines: int = _N_SINES,
     tip_deflection: float = _TIP_DEFLECTION,
     kinematics: str = "small-slope",
+    basis: str = "paper",
 ) -> ResponseComparison:
     """Simulate the paper's release scenario and compare it with the FE response.
 
@@ -182,6 +186,9 @@ def response_comparison(
         Kinematics of the assumed-modes model: ``"small-slope"`` (MODEL.md §3) or
         ``"consistent"`` (exact frame rotation and foreshortening; it removes the
         free-shaft frequency shift that the small-slope kinematics give at 0.01 m).
+    basis : str, optional
+        Mode basis of the assumed-modes model (``assemble_model``'s, built for
+        ``shafts``; ``"auto"`` per drive, docs/modal.md §9); default MODEL.md's.
 
     Returns
     -------
@@ -201,7 +208,7 @@ def response_comparison(
         n_sines=n_sines,
         tip_deflection=tip_deflection,
     )
-    return compare_with_reference(reference, arm, m, kinematics=kind)
+    return compare_with_reference(reference, arm, m, kinematics=kind, basis=basis)
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -290,16 +297,24 @@ def compare_with_reference(
     modes: int,
     *,
     kinematics: str = "small-slope",
+    basis: str = "paper",
 ) -> ResponseComparison:
     """Simulate the release of ``arm`` with ``modes`` modes per link and compare it
-    with an FE reference of the same arm (:func:`fe_reference`)."""
+    with an FE reference of the same arm (:func:`fe_reference`); ``basis`` as in
+    :func:`response_comparison`."""
     from flexarm.dynamics.assemble import assemble_model
     from flexarm.simulation.run import simulate
     from flexarm.simulation.scenarios import static_tip_deflection_state
 
     ref = reference
     t = ref.t
-    model = assemble_model(arm.with_modes(modes), damping="none", kinematics=kinematics)
+    model = assemble_model(
+        arm.with_modes(modes),
+        damping="none",
+        kinematics=kinematics,
+        basis=basis,
+        shafts=ref.shafts,
+    )
     q0, qd0 = static_tip_deflection_state(model, link=0, deflection=ref.tip_deflection)
     sol = simulate(
         model,
@@ -323,4 +338,5 @@ def compare_with_reference(
         reference_fit=ref.fit,
         reference_dominant=ref.dominant,
         kinematics=model.kinematics,
+        basis=model.basis,
     )

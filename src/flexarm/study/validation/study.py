@@ -291,6 +291,7 @@ def validation_study(
     small_amplitude: float | None = 1e-4,
     kinematics: Sequence[str] = ("small-slope", "consistent"),
     progress: Callable[[str], None] | None = None,
+    basis: str = "paper",
 ) -> ValidationStudy:
     """Frequency convergence and release responses of ``arm`` for each shaft case.
 
@@ -322,6 +323,9 @@ def validation_study(
     progress : callable, optional
         ``progress(message)``, called before each step (a convergence study, an FE
         reference, a simulated comparison).
+    basis : str, optional
+        Mode basis of the assumed-modes models, per shaft case (``"auto"``: the
+        drive's, docs/modal.md §9); default MODEL.md's.
 
     Returns
     -------
@@ -342,7 +346,7 @@ def validation_study(
     for c in cases:
         step(f"frequencies, shafts {c}, 1..{m_max} modes per link")
         freqs[c] = frequency_convergence(
-            arm, shafts=c, modes_max=m_max, n_frequencies=n_frequencies
+            arm, shafts=c, modes_max=m_max, n_frequencies=n_frequencies, basis=basis
         )
     runs: list[ResponseComparison] = []
     if responses and arm.joints[0].stiffness > 0.0:
@@ -358,13 +362,19 @@ def validation_study(
             for kin in kinds:
                 for m in counts:
                     step(f"release, shafts {c}, {m} modes, {kin}")
-                    runs.append(compare_with_reference(ref, arm, m, kinematics=kin))
+                    runs.append(
+                        compare_with_reference(
+                            ref, arm, m, kinematics=kin, basis=basis
+                        )
+                    )
             if small_amplitude is not None:
                 step(f"release from {small_amplitude:g} m, shafts {c}")
                 small = fe_reference(
                     arm, shafts=c, duration=duration, tip_deflection=small_amplitude
                 )
                 runs.append(
-                    compare_with_reference(small, arm, max(counts), kinematics=kinds[0])
+                    compare_with_reference(
+                        small, arm, max(counts), kinematics=kinds[0], basis=basis
+                    )
                 )
     return ValidationStudy(arm=arm, frequencies=freqs, responses=runs)
