@@ -271,3 +271,25 @@ def test_basis_and_drive_are_checked():
         "pinned",
         "shaft",
     ]
+
+
+@pytest.mark.slow
+def test_free_release_of_the_paper_scenario_within_one_percent():
+    # issue 13: the paper's release (link 1 bent to y_1(l_1) = 0.01 m, shafts free)
+    # against the FE modal superposition of the same release (32 elements), 2 modes
+    # per link: the consistent kinematics in the free drive's basis (pinned) within
+    # 1 %; MODEL.md's basis is off by 6-8 % whatever the kinematics
+    from flexarm.study.validation.responses import (
+        compare_with_reference,
+        fe_reference,
+    )
+
+    arm = tekweme_two_link(stiffness=150.0)
+    ref = fe_reference(arm, shafts="free", duration=2.0)
+    run = compare_with_reference(ref, arm, 2, kinematics="consistent", basis="auto")
+    assert run.basis == "pinned"
+    assert abs(run.frequency_error) < 0.01  # measured +0.07 %
+    assert abs(run.amplitude_error) < 0.01  # measured -0.01 %
+    # small-slope kinematics in the same basis: -1.0 %
+    slope = compare_with_reference(ref, arm, 2, kinematics="small-slope", basis="auto")
+    assert abs(slope.frequency_error) > abs(run.frequency_error)

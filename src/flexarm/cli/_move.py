@@ -190,8 +190,10 @@ def _summary(res: Any) -> str:
         modes = ", ".join(f"{f:.4g} Hz (zeta {z:.3g})" for f, z in pairs)
         shaper = f"{sh['type'].upper()}, {len(sh['times'])} impulses, on {modes}"
     settle = d["settling_time_s"]
+    basis = res.solution.model.basis  # recorded in the CSV sidecar too
     lines = [
-        f"{d['arm']}: move, shafts {d['shafts']}",
+        f"{d['arm']}: move, shafts {d['shafts']}"
+        + ("" if basis == "paper" else f", basis {basis}"),
         f"  shaper: {shaper}",
         f"  reference ends at {d['move_end_s']:.4f} s; run to {res.solution.t[-1]:g} s",
         f"  tip target: ({d['tip_target'][0]:.6f}, {d['tip_target'][1]:.6f}) m",
