@@ -6,9 +6,9 @@ two non-zero whole-arm frequencies with m elastic modes per link, for the bases
 (docs/modal.md §9), under free and held shafts (against the FE arm, 16/32 elements
 per link, Richardson-extrapolated) and the servo loop kp = (40, 5) N m/rad,
 kd = (4, 0.5) N m s/rad (against the FE arm under the same loop, 32/64 elements per
-link, Richardson-extrapolated, :func:`flexarm.fe.servo.servo_poles_fe`). Prints the markdown table and the
-measured rates of docs/validation.md, "Mode bases", and draws
-docs/figures/drive_bases.png.
+link, Richardson-extrapolated, :func:`flexarm.fe.servo.servo_poles_fe`). Prints
+the markdown tables and the measured rates of docs/validation.md, "Drive bases", and
+draws docs/figures/drive_bases.png.
 Run: ``python docs/investigations/drive_bases.py`` (~2 min).
 """
 

@@ -66,8 +66,10 @@ def soft_couplings() -> ArmDescription:
 
 
 ARMS = {
-    **{f"table1-{s:g}": (lambda s=s: tekweme_two_link(stiffness=s)) for s in
-       (0.0, 150.0, 300.0, 3000.0, math.inf)},
+    **{
+        f"table1-{s:g}": (lambda s=s: tekweme_two_link(stiffness=s))
+        for s in (0.0, 150.0, 300.0, 3000.0, math.inf)
+    },
     "three-80": lambda: three_link(80.0),
     "three-inf": lambda: three_link(math.inf),
     "soft": soft_couplings,
@@ -99,7 +101,9 @@ def _fe_hz(arm: ArmDescription, shafts: str, kp=None, kd=None) -> np.ndarray:
 
 
 def _am_hz(arm: ArmDescription, shafts: str, basis: str, kp=None, kd=None):
-    model = assemble_model(arm.with_modes(2), damping="none", basis=basis, shafts=shafts)
+    model = assemble_model(
+        arm.with_modes(2), damping="none", basis=basis, shafts=shafts
+    )
     if shafts == "servo":
         n = arm.n_links
         lin = linearize(model, shafts="servo", kp=np.resize(kp, n), kd=np.resize(kd, n))
@@ -126,9 +130,7 @@ def test_two_modes_within_one_percent_table1_150(shafts):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("arm_name", list(ARMS))
-@pytest.mark.parametrize(
-    "drive", ["free", "held", *(f"servo-{g}" for g in GAINS)]
-)
+@pytest.mark.parametrize("drive", ["free", "held", *(f"servo-{g}" for g in GAINS)])
 def test_two_modes_within_one_percent_every_arm_and_drive(arm_name, drive):
     # Table 1 arm at sigma 0 .. inf, a three-link arm (coupled and clamped), soft
     # couplings (5, 2 N m/rad) and a hinged three-link arm; servo gains soft to stiff

@@ -42,7 +42,7 @@ def test_modes_whole_arm_free_auto_is_pinned_and_within_one_percent(capsys) -> N
     # issue 13: FE 20.013 Hz; MODEL.md's basis 21.645 Hz with 2 modes per link
     np.testing.assert_allclose(f, fe[fe > 1e-6][:2], rtol=0.01)
     paper = _json(capsys, [*argv, "--json"])["whole_arm"]["frequencies_hz"]
-    assert [x for x in paper if x > 0.0][0] == pytest.approx(21.645, abs=5e-3)
+    assert next(x for x in paper if x > 0.0) == pytest.approx(21.645, abs=5e-3)
 
 
 def test_linearize_servo_auto_has_no_spurious_eigenvalues(capsys) -> None:
@@ -84,14 +84,23 @@ def test_simulate_records_the_drive_basis(capsys, tmp_path) -> None:
     argv[-1] = "shaft"
     assert main([*argv, *SERVO]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("flexarm: error:") and "rotor inertia" in err
+    assert err.startswith("flexarm: error:")
+    assert "rotor inertia" in err
     assert len(err.strip().splitlines()) == 1
 
 
 def test_move_prints_the_basis(capsys) -> None:
     argv = [
-        "move", str(ARM), "--move", "0.1,0", "--move-time", "0.2", "--duration",
-        "0.3", "--shafts", "held",
+        "move",
+        str(ARM),
+        "--move",
+        "0.1,0",
+        "--move-time",
+        "0.2",
+        "--duration",
+        "0.3",
+        "--shafts",
+        "held",
     ]
     assert main([*argv, "--basis", "auto"]) == 0
     assert "move, shafts held, basis hub" in capsys.readouterr().out

@@ -303,7 +303,9 @@ def linearize(
         raise ParameterError("`model` must be an ArmModel (see assemble_model)")
     held, label, kp_v, kd_v = _drive(model, shafts, kp, kd)
     n = model.n_links
-    _fits(model, ["servo" if label == "servo" else "held" if h else "free" for h in held])
+    _fits(
+        model, ["servo" if label == "servo" else "held" if h else "free" for h in held]
+    )
     q = np.zeros(model.n_q) if q0 is None else np.asarray(q0, dtype=float)
     if q.shape != (model.n_q,) or not np.all(np.isfinite(q)):
         raise ParameterError(f"`q0` must be finite with shape ({model.n_q},)")
@@ -324,7 +326,12 @@ def linearize(
         D_full[:n, :n] += np.diag(kd_v)
     M_full = model.mass_matrix(q)
     M = M_full[np.ix_(idx, idx)]
-    if label == "servo" and _massless_shafts(model).size:
+    if (
+        label == "servo"
+        and kp_v is not None
+        and kd_v is not None
+        and _massless_shafts(model).size
+    ):
         return _massless_servo(model, q, u, M_full, K_full, D_full, kp_v, kd_v, outputs)
     chol = cho_factor(M)
     r0 = model.input_matrix @ u - model.stiffness_matrix @ q - model.gravity_forces(q)

@@ -70,9 +70,7 @@ def servo_poles_fe(
         raise ParameterError("`arm` must be an ArmDescription")
     n = arm.n_links
     kp_v, kd_v = _gains("kp", kp, n), _gains("kd", kd, n)
-    placeholder = [
-        j.rotor_inertia == 0.0 and j.stiffness > 0.0 for j in arm.joints
-    ]
+    placeholder = [j.rotor_inertia == 0.0 and j.stiffness > 0.0 for j in arm.joints]
     joints = tuple(
         dataclasses.replace(j, rotor_inertia=_PLACEHOLDER) if p else j
         for j, p in zip(arm.joints, placeholder, strict=True)

@@ -151,7 +151,7 @@ def _spanned(
     relative: bool,
     labels: tuple[str, str],
 ) -> PinnedLinkModes:
-    """Ritz step: the combinations of ``combination``'s span with ``G = P I``, diagonal K."""
+    """Ritz step: the span of ``combination`` with ``G = P I`` and K diagonal."""
     trial = PinnedLinkModes(
         length=hinged.length,
         linear_density=hinged.linear_density,
@@ -441,40 +441,37 @@ def static_tip_projection(lm: LinkModes, sigma: float) -> tuple[float, FloatArra
     """
     length, ei = lm.length, lm.flexural_rigidity
     compliance = 1.0 / sigma if 0.0 < sigma < math.inf else 0.0
-    x, w = lm._quadrature
-    tip = lm.tip
 
-    def funcs(points: FloatArray, k: int) -> FloatArray:
-        pts = np.asarray(points, dtype=float)
-        rigid = (pts, np.ones_like(pts))[k]
-        return np.vstack([rigid[None, :], lm.shape(pts, k)])
+    def value(p: FloatArray | float) -> FloatArray:
+        p = np.asarray(p, dtype=float)
+        return np.asarray(
+            p * p * (3.0 * length - p) / (6.0 * ei) + length * p * compliance
+        )
 
-    def exact(points: FloatArray, k: int) -> FloatArray:
-        p = np.asarray(points, dtype=float)
-        if k == 0:
-            return p * p * (3.0 * length - p) / (6.0 * ei) + length * p * compliance
+    def slope(p: float) -> float:
         return p * (2.0 * length - p) / (2.0 * ei) + length * compliance
 
-    def inner(a0: FloatArray, a1: FloatArray, ends: tuple[FloatArray, ...]) -> FloatArray:
-        va, sa, ba = ends
-        out = lm.linear_density * (a0 * w) @ a1.T
-        out = out + tip.mass * np.outer(va[0], va[1]) + tip.inertia * np.outer(
-            sa[0], sa[1]
-        )
-        out = out + tip.coupling * (np.outer(va[0], sa[1]) + np.outer(sa[0], va[1]))
-        return out + lm.base_inertia * np.outer(ba[0], ba[1])
-
-    f0 = funcs(x, 0)
-    fl, fs, fb = funcs([length], 0)[:, 0], funcs([length], 1)[:, 0], funcs([0.0], 1)[
-        :, 0
-    ]
-    gram = inner(f0, f0, ((fl, fl), (fs, fs), (fb, fb)))
-    y0 = exact(x, 0)[None, :]
-    yl, ys, yb = (
-        exact(np.array([length]), 0),
-        exact(np.array([length]), 1),
-        exact(np.array([0.0]), 1),
+    x, w = lm._quadrature
+    # the functions [x, phi_1..phi_m]: at the nodes, tip value, tip slope, base slope
+    f = np.vstack([x[None, :], lm.shape(x)])
+    f_l = np.r_[length, lm.tip_value]
+    f_s = np.r_[1.0, lm.tip_slope]
+    f_b = np.r_[1.0, lm.base_slope]
+    t = lm.tip
+    gram = (
+        lm.linear_density * (f * w) @ f.T
+        + t.mass * np.outer(f_l, f_l)
+        + t.inertia * np.outer(f_s, f_s)
+        + t.coupling * (np.outer(f_l, f_s) + np.outer(f_s, f_l))
+        + lm.base_inertia * np.outer(f_b, f_b)
     )
-    rhs = inner(f0, y0, ((fl, yl), (fs, ys), (fb, yb)))[:, 0]
-    coef = np.linalg.solve(gram, rhs)
+    y_l, y_s, y_b = float(value(length)), slope(length), slope(0.0)
+    rhs = (
+        lm.linear_density * (f * w) @ value(x)
+        + t.mass * f_l * y_l
+        + t.inertia * f_s * y_s
+        + t.coupling * (f_l * y_s + f_s * y_l)
+        + lm.base_inertia * f_b * y_b
+    )
+    coef = np.asarray(np.linalg.solve(gram, rhs), dtype=float)
     return float(coef[0]), coef[1:]

@@ -363,9 +363,7 @@ def validation_study(
                 for m in counts:
                     step(f"release, shafts {c}, {m} modes, {kin}")
                     runs.append(
-                        compare_with_reference(
-                            ref, arm, m, kinematics=kin, basis=basis
-                        )
+                        compare_with_reference(ref, arm, m, kinematics=kin, basis=basis)
                     )
             if small_amplitude is not None:
                 step(f"release from {small_amplitude:g} m, shafts {c}")
