@@ -295,3 +295,25 @@ def test_free_release_of_the_paper_scenario_within_one_percent():
     # small-slope kinematics in the same basis: -1.0 %
     slope = compare_with_reference(ref, arm, 2, kinematics="small-slope", basis="auto")
     assert abs(slope.frequency_error) > abs(run.frequency_error)
+
+
+@pytest.mark.parametrize(
+    ("basis", "shafts", "rotor"),
+    [("pinned", "free", 3e-4), ("shaft", "held", 0.0), ("pinned", "free", 0.0)],
+)
+def test_energy_is_conserved_in_the_drive_bases(basis, shafts, rotor):
+    # MODEL.md §4: with u = 0 and no damping T + V is constant; the nonlinear run
+    # (small-slope kernels, the rigid rotation x as one more shape) from the
+    # paper's initial state, checked on the model's own energy (18), (19)
+    from flexarm.simulation import simulate
+    from flexarm.simulation.scenarios import paper_initial_state
+
+    arm = tekweme_two_link(stiffness=150.0)
+    joints = tuple(dataclasses.replace(j, rotor_inertia=rotor) for j in arm.joints)
+    arm = dataclasses.replace(arm, joints=joints)
+    model = assemble_model(arm, damping="none", basis=basis, shafts=shafts)
+    q0, qd0 = paper_initial_state(model)
+    sol = simulate(model, 0.2, q0=q0, qd0=qd0, shafts=shafts, rtol=1e-10, atol=1e-12)
+    e = sol.energy
+    assert e[0] > 0.0
+    assert np.ptp(e) < 1e-6 * e[0]
