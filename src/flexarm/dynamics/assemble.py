@@ -304,6 +304,13 @@ def assemble_model(
         drive_built = [lm for lm in link_modes if isinstance(lm, PinnedLinkModes)]
         if drive_built:  # given modes of a drive basis
             label_basis, basis_shafts = drive_built[0].basis, drive_built[0].shafts
+    for i, lm in enumerate(link_modes):
+        k_i = np.asarray(lm.modal_stiffness, dtype=float)
+        if np.any(k_i != np.diag(np.diag(k_i))):
+            # the kernels apply K as its diagonal (KernelParams.stiffness_diag); a
+            # span with a full K is carried in its Ritz coordinates instead
+            # (flexarm.modal.moment_free, docs/modal.md §9)
+            raise ModelError(f"`modes[{i}].modal_stiffness` must be diagonal")
     k_diag = (
         np.concatenate([np.diag(lm.modal_stiffness) for lm in link_modes])
         if link_modes
