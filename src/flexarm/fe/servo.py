@@ -23,7 +23,8 @@ import math
 import numpy as np
 import scipy.linalg
 
-from flexarm._typing import ArrayLike, FloatArray
+from flexarm import _validate as v
+from flexarm._typing import ArrayLike
 from flexarm.description import ArmDescription
 from flexarm.exceptions import ParameterError
 from flexarm.fe.arm import arm_fe_model
@@ -33,13 +34,6 @@ __all__ = ["servo_poles_fe"]
 #: Placeholder rotor inertia [kg m^2] that gives a massless shaft its DOF; it is
 #: taken off the reduced mass matrix again exactly.
 _PLACEHOLDER = 1.0
-
-
-def _gains(name: str, value: ArrayLike, n: int) -> FloatArray:
-    g = np.broadcast_to(np.asarray(value, dtype=float), (n,)).copy()
-    if not np.all(np.isfinite(g) & (g >= 0.0)):
-        raise ParameterError(f"`{name}` must be {n} finite gains >= 0; got {value!r}")
-    return g
 
 
 def servo_poles_fe(
@@ -69,7 +63,7 @@ def servo_poles_fe(
     if not isinstance(arm, ArmDescription):
         raise ParameterError("`arm` must be an ArmDescription")
     n = arm.n_links
-    kp_v, kd_v = _gains("kp", kp, n), _gains("kd", kd, n)
+    kp_v, kd_v = v.servo_gains("kp", kp, n), v.servo_gains("kd", kd, n)
     placeholder = [j.rotor_inertia == 0.0 and j.stiffness > 0.0 for j in arm.joints]
     joints = tuple(
         dataclasses.replace(j, rotor_inertia=_PLACEHOLDER) if p else j

@@ -1,32 +1,33 @@
-"""The moment-free ("pinned") mode basis: hinged link modes plus the link's rotation.
+"""Drive bases: each link's rotation against its shaft as a coordinate (issue 13).
 
 MODEL.md §2's basis gives link i the modes of the coupling spring at a fixed shaft,
 ``EI phi''(0) = sigma phi'(0)``. Those represent the shaft turning against its link
 only through high elastic modes, so with free or servo shafts (MODEL.md §5, §7) they
-converge slowly (issue 13). The pinned basis spans instead
+converge slowly, and a servo loop gets spurious fast eigenvalues. The drive bases
+span instead
 
-    y_i(x) = a_i0 x + sum_j a_ij phi^h_ij(x),
+    y_i(x) = a_0 x + sum_j a_j phi_j(x),
 
-``x`` the rigid rotation of link i against its shaft and ``phi^h_ij`` the modes of
-the link with a moment-free base (``sigma = 0``) carrying the hub inertia ``J_h`` in
-its base condition, ``EI phi''(0) = -w^2 J_h phi'(0)`` (the hub basis at
-``sigma = 0``, docs/modal.md §8), beside the same tip load. The coupling spring is
-then a stiffness between the shaft and the link's base slope,
-``V_sigma = 1/2 sigma y_i'(0)^2 = 1/2 sigma (b^T a)^2`` with ``b = [1, phi^h'(0)]``
-(MODEL.md (19)), and ``K_i = diag(0, P w^h^2) + sigma b b^T`` is full on these
-amplitudes. The coordinates ``delta_i`` the model carries are the combinations that
-make the link's mass Gram (16) equal to ``P I`` and ``K_i`` diagonal, by a
-Rayleigh–Ritz step on the span: ``delta`` differs from ``a`` by a fixed linear map,
-which changes no whole-arm result (the span is what converges), and the kernels of
-:mod:`flexarm.dynamics` keep their diagonal ``K`` (docs/modal.md §9).
+``x`` the rigid rotation of link i against its shaft and ``phi_j`` m elastic modes
+with the hub inertia ``J_h`` in the base condition (docs/modal.md §8) and the tip
+load of MODEL.md §2: the moment-free (hinged, ``sigma = 0``) modes for
+``basis="pinned"``, the spring's modes for ``basis="shaft"``. The coupling spring is
+a stiffness between the shaft and the link's base slope,
+``V_sigma = 1/2 sigma y_i'(0)^2 = 1/2 sigma (b^T a)^2`` with ``b = [1, phi'(0)]``
+(MODEL.md (19)), so ``K_a = int EI phi'' phi''^T + sigma b b^T`` is full on the
+amplitudes ``a``. The coordinates ``delta_i`` the model carries are the
+combinations that make the link's mass Gram (16) ``P I`` and its stiffness diagonal
+(a Rayleigh–Ritz step on the span): ``delta`` differs from ``a`` by a fixed linear
+map, which changes no whole-arm result (the span is what converges), and the
+kernels of :mod:`flexarm.dynamics` keep their diagonal ``K`` (docs/modal.md §9).
 
 Per link the span depends on the joint and the drive (docs/modal.md §9):
 
 * ``0 < sigma < inf`` and the shaft a degree of freedom (held, servo, or free with a
-  rotor inertia ``J_r > 0``): ``x`` and ``m - 1`` hinged modes (``m`` coordinates).
+  rotor inertia ``J_r > 0``): ``x`` and ``m`` elastic modes (``m + 1`` coordinates).
 * a free massless shaft (``J_r = 0``, any ``sigma > 0``): its spring carries no
   torque (MODEL.md §5), ``y_i'(0) = 0`` exactly, and the shaft turns with the link:
-  the ``m`` hinged modes less their base rotation, ``phi^h - x phi^h'(0)``.
+  the ``m`` hinged modes less their base rotation, ``phi - x phi'(0)`` (both bases).
 * ``sigma = 0`` (a hinge): the ``m`` hinged modes, ``theta_i`` carrying the rigid
   rotation (MODEL.md §5) — the hub basis at ``sigma = 0``.
 * ``sigma = inf`` with the shaft a degree of freedom: the clamped modes of
@@ -35,6 +36,7 @@ Per link the span depends on the joint and the drive (docs/modal.md §9):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -179,22 +181,7 @@ def _spanned(
     comb = vec.T @ combination
     tip = comb[:, 1:] @ hinged.tip_value + comb[:, 0] * hinged.length
     comb = comb * np.where(tip < 0.0, -1.0, 1.0)[:, None]
-    return PinnedLinkModes(
-        length=trial.length,
-        linear_density=trial.linear_density,
-        flexural_rigidity=trial.flexural_rigidity,
-        stiffness=sigma,
-        tip=trial.tip,
-        scale=trial.scale,
-        beta_l=trial.beta_l,
-        coefficients=trial.coefficients,
-        base_inertia=trial.base_inertia,
-        combination=comb,
-        ritz_omega=np.sqrt(lam),
-        relative_rotation=relative,
-        basis=labels[0],
-        shafts=labels[1],
-    )
+    return dataclasses.replace(trial, combination=comb, ritz_omega=np.sqrt(lam))
 
 
 def check_drive(drive: object) -> str:
