@@ -332,7 +332,10 @@ def linearize(
         and kd_v is not None
         and _massless_shafts(model).size
     ):
-        return _massless_servo(model, q, u, M_full, K_full, D_full, kp_v, kd_v, outputs)
+        parts = _massless_servo(
+            model, q, u, M_full, K_full, D_full, kp_v, kd_v, outputs
+        )
+        return _linear_model(model, q, u, label, kp_v, kd_v, parts)
     chol = cho_factor(M)
     r0 = model.input_matrix @ u - model.stiffness_matrix @ q - model.gravity_forces(q)
     qdd0 = cho_solve(chol, r0[idx])
@@ -381,26 +384,43 @@ def linearize(
         freqs, zetas = _oscillatory(np.linalg.eigvals(A))
     else:
         freqs, zetas = whole_arm_modes(model, held, q).frequencies_hz, None
+    parts = {
+        "A": A,
+        "B": B,
+        "C": C,
+        "D": np.zeros((C.shape[0], B.shape[1])),
+        "free": free,
+        "state_labels": state_labels,
+        "states": states,
+        "inputs": inputs,
+        "outputs": out_names,
+        "state_units": state_units,
+        "input_units": input_units,
+        "output_units": output_units,
+        "frequencies_hz": np.asarray(freqs, dtype=float),
+        "damping_ratios": zetas,
+    }
+    return _linear_model(model, q, u, label, kp_v, kd_v, parts)
+
+
+def _linear_model(
+    model: ArmModel,
+    q: FloatArray,
+    u: FloatArray,
+    label: str,
+    kp: FloatArray | None,
+    kd: FloatArray | None,
+    parts: dict[str, Any],
+) -> LinearModel:
+    """The :class:`LinearModel` of ``linearize``: ``parts`` (matrices, names, units,
+    frequencies) beside the linearisation point, the drive and the model's names."""
     return LinearModel(
-        A=A,
-        B=B,
-        C=C,
-        D=np.zeros((C.shape[0], B.shape[1])),
+        **parts,
         q0=q,
         u0=u,
-        free=free,
-        state_labels=state_labels,
-        states=states,
-        inputs=inputs,
-        outputs=out_names,
-        state_units=state_units,
-        input_units=input_units,
-        output_units=output_units,
         shafts=label,
-        frequencies_hz=np.asarray(freqs, dtype=float),
-        damping_ratios=zetas,
-        kp=kp_v,
-        kd=kd_v,
+        kp=kp,
+        kd=kd,
         name=model.arm.name,
         basis=model.basis,
     )
@@ -437,7 +457,7 @@ def _massless_servo(
     kp_v: FloatArray,
     kd_v: FloatArray,
     outputs: str | Sequence[str] | None,
-) -> LinearModel:
+) -> dict[str, Any]:
     """The servo loop with massless shafts: a first-order state per shaft.
 
     ``M`` (n_q, n_q) is singular along each massless shaft's rotation ``N_s`` (the
@@ -450,7 +470,8 @@ def _massless_servo(
 
     the state is ``x = [r, rd, s]`` (``2 n_q - n_s``). The ``r`` of a link with a
     massless shaft is its coordinate in the frame that turns with the link
-    (``delta + theta_i e``, named ``delta_i_j_link``).
+    (``delta + theta_i e``, named ``delta_i_j_link``). Returns the ``parts`` of
+    :func:`_linear_model`.
     """
     from scipy.linalg import eigh
 
@@ -544,29 +565,22 @@ def _massless_servo(
         C = C_phys[:, :n_q] @ to_q + C_phys[:, n_q:] @ to_qd
         Dy = C_phys[:, n_q:] @ (N @ g_u)
     freqs, zetas = _oscillatory(np.linalg.eigvals(A))
-    return LinearModel(
-        A=A,
-        B=B,
-        C=C,
-        D=Dy,
-        q0=q,
-        u0=u,
-        free=np.ones(n_q, dtype=bool),
-        state_labels=state_labels,
-        states=states,
-        inputs=(
+    return {
+        "A": A,
+        "B": B,
+        "C": C,
+        "D": Dy,
+        "free": np.ones(n_q, dtype=bool),
+        "state_labels": state_labels,
+        "states": states,
+        "inputs": (
             *(f"theta_ref_{i + 1}" for i in range(n)),
             *(f"theta_ref_{i + 1}_dot" for i in range(n)),
         ),
-        outputs=out_names,
-        state_units=state_units,
-        input_units=("rad",) * n + ("rad/s",) * n,
-        output_units=output_units,
-        shafts="servo",
-        frequencies_hz=np.asarray(freqs, dtype=float),
-        damping_ratios=zetas,
-        kp=kp_v,
-        kd=kd_v,
-        name=model.arm.name,
-        basis=model.basis,
-    )
+        "outputs": out_names,
+        "state_units": state_units,
+        "input_units": ("rad",) * n + ("rad/s",) * n,
+        "output_units": output_units,
+        "frequencies_hz": np.asarray(freqs, dtype=float),
+        "damping_ratios": zetas,
+    }

@@ -34,6 +34,7 @@ __all__ = [
     "add_positive",
     "add_stiffness",
     "angles",
+    "assemble",
     "check_output_dirs",
     "gains",
     "joint_gains",
@@ -322,6 +323,23 @@ def add_basis(
 
     parser.add_argument(
         "--basis", choices=(*MODEL_BASES, "auto"), default="paper", help=help
+    )
+
+
+def assemble(
+    args: argparse.Namespace, arm: ArmDescription, *, time_domain: bool = False
+) -> Any:
+    """The ``ArmModel`` of a command: ``--damping``, ``--kinematics`` and ``--basis``
+    for ``--shafts`` (:func:`model_basis`)."""
+    from flexarm.dynamics import assemble_model
+
+    basis, shafts = model_basis(args.basis, args.shafts, arm, time_domain=time_domain)
+    return assemble_model(
+        arm,
+        damping=args.damping,
+        kinematics=args.kinematics,
+        basis=basis,
+        shafts=shafts,
     )
 
 

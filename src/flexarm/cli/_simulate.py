@@ -67,7 +67,6 @@ def add_args(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``flexarm simulate``; return the exit status (0 = success)."""
-    from flexarm.dynamics import assemble_model
     from flexarm.simulation import (
         DEFAULT_ATOL,
         DEFAULT_RTOL,
@@ -90,14 +89,7 @@ def run(args: argparse.Namespace) -> int:
     arm = _args.load_arm(args)
     kp, kd = _args.servo_gains(args, arm.n_links)
     torque = parse_torque_spec(args.torque, arm.n_links)
-    basis, shafts = _args.model_basis(args.basis, args.shafts, arm, time_domain=True)
-    model = assemble_model(
-        arm,
-        damping=args.damping,
-        kinematics=args.kinematics,
-        basis=basis,
-        shafts=shafts,
-    )
+    model = _args.assemble(args, arm, time_domain=True)
     out = Path(args.out) if args.out else None
     _args.check_output_dirs(("--out", out), ("--plot", args.plot))  # before the run
     servo = args.shafts == "servo"  # --torque is then added to the loop's torque

@@ -154,16 +154,9 @@ def _spanned(
     labels: tuple[str, str],
 ) -> PinnedLinkModes:
     """Ritz step: the span of ``combination`` with ``G = P I`` and K diagonal."""
+    inherited = {f.name: getattr(hinged, f.name) for f in dataclasses.fields(LinkModes)}
     trial = PinnedLinkModes(
-        length=hinged.length,
-        linear_density=hinged.linear_density,
-        flexural_rigidity=hinged.flexural_rigidity,
-        stiffness=sigma,
-        tip=hinged.tip,
-        scale=hinged.scale,
-        beta_l=hinged.beta_l,
-        coefficients=hinged.coefficients,
-        base_inertia=hinged.base_inertia,
+        **{**inherited, "stiffness": sigma},
         combination=combination,
         ritz_omega=np.zeros(combination.shape[0]),
         relative_rotation=relative,
