@@ -5,14 +5,17 @@ description and the base, so that every assumed-mode result can be checked again
 
 ``beam`` holds one link (Hermite cubic elements, mesh convergence), ``arm`` the
 whole arm (its frequencies and modes, held or free shafts), ``response`` its time
-response; the package exports each module's ``__all__``.
+response, ``servo`` its eigenvalues under joint PD loops; the package exports each
+module's ``__all__``.
 """
 
 from flexarm.fe import arm as _arm
 from flexarm.fe import beam as _beam
 from flexarm.fe import response as _response
+from flexarm.fe import servo as _servo
 from flexarm.fe.arm import *  # noqa: F403 (the names of arm.__all__)
 from flexarm.fe.beam import *  # noqa: F403
 from flexarm.fe.response import *  # noqa: F403
+from flexarm.fe.servo import *  # noqa: F403
 
-__all__ = sorted([*_arm.__all__, *_beam.__all__, *_response.__all__])
+__all__ = sorted([*_arm.__all__, *_beam.__all__, *_response.__all__, *_servo.__all__])
