@@ -107,3 +107,19 @@ def test_move_prints_the_basis(capsys) -> None:
     assert main(argv) == 0
     out = capsys.readouterr().out
     assert "move, shafts held\n" in out
+
+
+def test_validate_free_shafts_auto_converges_with_two_modes(capsys, tmp_path) -> None:
+    # the frequency study of `flexarm validate` against its FE arm: with the free
+    # drive's basis the first two free frequencies are within 1 % from 2 modes per
+    # link on (MODEL.md's basis needs 3: 8.2 % off at 2)
+    argv = ["validate", str(ARM), "--shafts", "free", "--no-responses"]
+    argv += ["--modes-max", "3", "--no-plot"]
+    assert main([*argv, "--basis", "auto", "--out", str(tmp_path / "a")]) == 0
+    out = capsys.readouterr().out
+    assert "shafts free: basis pinned" in out
+    assert "modes per link for 1 %: 2, 2," in out
+    assert main([*argv, "--out", str(tmp_path / "p")]) == 0
+    out = capsys.readouterr().out
+    assert "basis" not in out
+    assert "modes per link for 1 %: 3, " in out
