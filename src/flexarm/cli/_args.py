@@ -34,11 +34,13 @@ __all__ = [
     "add_positive",
     "add_stiffness",
     "angles",
+    "assemble",
     "check_output_dirs",
     "gains",
     "joint_gains",
     "load_arm",
     "mode_count",
+    "model_basis",
     "number",
     "number_list",
     "positive",
@@ -314,15 +316,52 @@ def add_kinematics(
 
 def add_basis(
     parser: argparse.ArgumentParser,
-    help: str = "mode basis of the links: paper (default, MODEL.md §2) or hub (the "
-    "joint's hub inertia in the link's base condition: faster convergence with "
-    "held shafts; docs/validation.md, Mode bases)",
+    help: str = "mode basis of the links: paper (default, MODEL.md §2), hub (the "
+    "joint's hub inertia in the link's base condition: held shafts), pinned "
+    "(hinged modes and each link's rotation against its shaft: free shafts), shaft "
+    "(the spring's modes and that rotation: servo shafts) or auto (the one of the "
+    "drive; docs/validation.md, Mode bases)",
 ) -> None:
-    """``--basis paper|hub`` (default paper): the link mode basis
-    (:func:`flexarm.modal.analysis.modal_analysis`)."""
-    from flexarm.modal.analysis import BASES
+    """``--basis paper|hub|pinned|shaft|auto`` (default paper): the link mode basis
+    (:func:`flexarm.dynamics.assemble.assemble_model`)."""
+    from flexarm.modal.moment_free import MODEL_BASES
 
-    parser.add_argument("--basis", choices=BASES, default="paper", help=help)
+    parser.add_argument(
+        "--basis", choices=(*MODEL_BASES, "auto"), default="paper", help=help
+    )
+
+
+def assemble(
+    args: argparse.Namespace, arm: ArmDescription, *, time_domain: bool = False
+) -> Any:
+    """The ``ArmModel`` of a command: ``--damping``, ``--kinematics`` and ``--basis``
+    for ``--shafts`` (:func:`model_basis`)."""
+    from flexarm.dynamics import assemble_model
+
+    basis, shafts = model_basis(args.basis, args.shafts, arm, time_domain=time_domain)
+    return assemble_model(
+        arm,
+        damping=args.damping,
+        kinematics=args.kinematics,
+        basis=basis,
+        shafts=shafts,
+    )
+
+
+def model_basis(
+    basis: str, shafts: str, arm: ArmDescription, *, time_domain: bool = False
+) -> tuple[str, str]:
+    """``(basis, shafts)`` for ``assemble_model`` from ``--basis`` and the drive.
+
+    ``auto`` becomes the drive's basis (:func:`flexarm.modal.moment_free.auto_basis`,
+    ``time_domain`` for the commands that integrate); the drive is what a drive
+    basis is built for.
+    """
+    from flexarm.modal.moment_free import auto_basis
+
+    if basis == "auto":
+        basis = auto_basis(shafts, arm, time_domain=time_domain)
+    return basis, shafts
 
 
 #: The integrators ``--method`` chooses from.
@@ -364,15 +403,17 @@ def add_integration(parser: argparse.ArgumentParser) -> None:
 def add_run(
     parser: argparse.ArgumentParser, out_help: str, kinematics_help: str | None = None
 ) -> None:
-    """``--modes``, the integration flags (:func:`add_integration`), ``--kinematics``
-    and ``--out FILE.csv`` (the samples, ``out_help``), in this order: the flags of a
-    command that simulates a run (``simulate``, ``move``)."""
+    """``--modes``, the integration flags (:func:`add_integration`), ``--kinematics``,
+    ``--basis`` (:func:`add_basis`) and ``--out FILE.csv`` (the samples,
+    ``out_help``), in this order: the flags of a command that simulates a run
+    (``simulate``, ``move``)."""
     add_modes(parser)
     add_integration(parser)
     if kinematics_help is None:
         add_kinematics(parser)
     else:
         add_kinematics(parser, help=kinematics_help)
+    add_basis(parser)
     parser.add_argument("--out", metavar="FILE.csv", help=out_help)
 
 

@@ -185,8 +185,10 @@ def _summary(res: Any) -> str:
         modes = ", ".join(f"{f:.4g} Hz (zeta {z:.3g})" for f, z in pairs)
         shaper = f"{sh['type'].upper()}, {len(sh['times'])} impulses, on {modes}"
     settle = d["settling_time_s"]
+    basis = res.solution.model.basis  # recorded in the CSV sidecar too
     lines = [
-        f"{d['arm']}: move, shafts {d['shafts']}",
+        f"{d['arm']}: move, shafts {d['shafts']}"
+        + ("" if basis == "paper" else f", basis {basis}"),
         f"  shaper: {shaper}",
         f"  reference ends at {d['move_end_s']:.4f} s; run to {res.solution.t[-1]:g} s",
         f"  tip target: ({d['tip_target'][0]:.6f}, {d['tip_target'][1]:.6f}) m",
@@ -227,7 +229,6 @@ def _plot(args: argparse.Namespace, res: Any, unshaped: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``flexarm move``; return the exit status (0 = success)."""
     from flexarm.control import move
-    from flexarm.dynamics import assemble_model
     from flexarm.simulation import DEFAULT_ATOL, DEFAULT_RTOL, DEFAULT_SAMPLE_RATE
 
     fs = DEFAULT_SAMPLE_RATE if args.sample_rate is None else args.sample_rate
@@ -240,7 +241,7 @@ def run(args: argparse.Namespace) -> int:
     design = _design(args)
     out = Path(args.out) if args.out else None
     _args.check_output_dirs(("--out", out), ("--plot", args.plot))  # before the run
-    model = assemble_model(arm, damping=args.damping, kinematics=args.kinematics)
+    model = _args.assemble(args, arm, time_domain=True)
     options: dict[str, Any] = {
         "target": target,
         "move_time": args.move_time,

@@ -57,12 +57,10 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         "the slopes",
     )
     _args.add_figure(parser, "draw the response to this file")
-    _args.add_basis(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``flexarm simulate``; return the exit status (0 = success)."""
-    from flexarm.dynamics import assemble_model
     from flexarm.simulation import (
         DEFAULT_ATOL,
         DEFAULT_RTOL,
@@ -85,9 +83,7 @@ def run(args: argparse.Namespace) -> int:
     arm = _args.load_arm(args)
     kp, kd = _args.servo_gains(args, arm.n_links)
     torque = parse_torque_spec(args.torque, arm.n_links)
-    model = assemble_model(
-        arm, damping=args.damping, kinematics=args.kinematics, basis=args.basis
-    )
+    model = _args.assemble(args, arm, time_domain=True)
     out = Path(args.out) if args.out else None
     _args.check_output_dirs(("--out", out), ("--plot", args.plot))  # before the run
     servo = args.shafts == "servo"  # --torque is then added to the loop's torque
