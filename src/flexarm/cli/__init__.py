@@ -3,6 +3,8 @@
 Subcommands live in ``flexarm.cli._<name>`` modules (``_modes``, ``_simulate``,
 ``_reproduce``, ``_validate``, ``_shaper``, ``_linearize``, ``_move``); each that
 exists is registered, and each provides ``add_args(parser)`` and ``run(args) -> int``.
+A command line that names its subcommand imports only that module (start-up time,
+issue 11 goal 5); ``flexarm --help`` and a usage error at the top level import all.
 
 Exit status: 0 success; 2 bad input (`ParameterError`, `ConfigError`, a missing or
 unreadable file, malformed TOML, a usage error, an optional extra not installed)
@@ -70,9 +72,9 @@ class _Unavailable:
         return 1
 
 
-def _subcommand_modules() -> dict[str, object]:
+def _subcommand_modules(names: Sequence[str] = SUBCOMMANDS) -> dict[str, object]:
     out: dict[str, object] = {}
-    for name in SUBCOMMANDS:
+    for name in names:
         modname = f"flexarm.cli._{name}"
         try:
             module: object = importlib.import_module(modname)
@@ -98,8 +100,15 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"flexarm: error: {message} (see `{self.prog} --help`)\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``flexarm`` argument parser with every available subcommand registered."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``flexarm`` argument parser.
+
+    Parameters
+    ----------
+    command : str, optional
+        Register only this subcommand (one of :data:`SUBCOMMANDS`), importing only
+        its module; default every available subcommand.
+    """
     parser = _Parser(
         prog="flexarm",
         description="Planar multilink flexible robot arms with elastic joint-link "
@@ -110,7 +119,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--debug", action="store_true", help="show the full traceback on errors"
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name, module in _subcommand_modules().items():
+    names = SUBCOMMANDS if command is None else (command,)
+    for name, module in _subcommand_modules(names).items():
         doc = (module.__doc__ or "").strip().splitlines()
         help_text = doc[0] if doc else None
         p = sub.add_parser(name, help=help_text, description=help_text)
@@ -146,6 +156,16 @@ def _one_line(err: BaseException) -> str:
     return " ".join(text.split())
 
 
+def _command(argv: Sequence[str]) -> str | None:
+    """The subcommand ``argv`` names before any help or version flag, else None."""
+    for arg in argv:
+        if not arg.startswith("-"):
+            return arg if arg in SUBCOMMANDS else None
+        if arg != "--debug":  # -h, --help, --version, or a usage error
+            return None
+    return None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``flexarm`` with ``argv`` (default ``sys.argv[1:]``); return the exit status.
 
@@ -159,9 +179,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     int
         0 success, 1 failed run, 2 bad input or usage error.
     """
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = _command(argv)
+    if command is not None and not _subcommand_modules((command,)):
+        command = None  # a module not written: the full parser says so
+    parser = build_parser(command)
     try:
-        args = parser.parse_args(None if argv is None else list(argv))
+        args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version, usage errors
         code = exc.code
         return code if isinstance(code, int) else (0 if code is None else 2)

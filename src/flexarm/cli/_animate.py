@@ -104,6 +104,7 @@ def _check_sidecar(meta: dict[str, Any] | None, arm: ArmDescription, csv: str) -
 
 def run(args: argparse.Namespace) -> int:
     """Run ``flexarm animate``; return the exit status (0 = success)."""
+    from flexarm._jit import interpreted
     from flexarm.modal.analysis import modal_analysis
     from flexarm.plotting.animation import ANIMATION_SUFFIXES
     from flexarm.simulation.animation import arm_frames, read_run, run_coordinates
@@ -122,7 +123,10 @@ def run(args: argparse.Namespace) -> int:
     _check_sidecar(table.metadata, arm, args.run_csv)
     meta = table.metadata or {}
     kinematics = args.kinematics or str(meta.get("kinematics", "small-slope"))
-    modes = modal_analysis(arm)  # as `flexarm simulate` builds them (MODEL.md §2)
+    with (
+        interpreted()
+    ):  # as `flexarm simulate` builds them (MODEL.md §2, _args.assemble)
+        modes = modal_analysis(arm)
     bar = ProgressBar(0, 1, label="drawing", counter="frame")
 
     def report(k: int, total: int) -> None:

@@ -34,6 +34,7 @@ __all__ = [
     "add_positive",
     "add_stiffness",
     "angles",
+    "assemble",
     "check_output_dirs",
     "gains",
     "joint_gains",
@@ -390,6 +391,25 @@ def check_output_dirs(*targets: tuple[str, str | Path | None]) -> None:
                 f"`{flag}` must be in an existing directory; "
                 f"{Path(target).parent} does not exist"
             )
+
+
+def assemble(arm: ArmDescription, **options: Any) -> Any:
+    """``assemble_model(arm, **options)`` with the link modes computed as Python.
+
+    A command assembles one model: its link modes take milliseconds interpreted,
+    where loading their compiled kernels costs about a second in a new process
+    (issue 11, instant start); the two agree to rounding (``tests/test_jit.py``).
+    ``flexarm modes`` and ``flexarm animate`` compute their link modes the same way.
+
+    Returns
+    -------
+    flexarm.dynamics.model.ArmModel
+    """
+    from flexarm._jit import interpreted
+    from flexarm.dynamics import assemble_model
+
+    with interpreted():
+        return assemble_model(arm, **options)
 
 
 def load_arm(args: argparse.Namespace) -> ArmDescription:

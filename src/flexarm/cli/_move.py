@@ -231,7 +231,6 @@ def _plot(args: argparse.Namespace, res: Any, unshaped: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``flexarm move``; return the exit status (0 = success)."""
     from flexarm.control import move
-    from flexarm.dynamics import assemble_model
     from flexarm.simulation import DEFAULT_ATOL, DEFAULT_RTOL, DEFAULT_SAMPLE_RATE
 
     fs = DEFAULT_SAMPLE_RATE if args.sample_rate is None else args.sample_rate
@@ -244,7 +243,7 @@ def run(args: argparse.Namespace) -> int:
     design = _design(args)
     out = Path(args.out) if args.out else None
     _args.check_output_dirs(("--out", out), ("--plot", args.plot))  # before the run
-    model = assemble_model(arm, damping=args.damping, kinematics=args.kinematics)
+    model = _args.assemble(arm, damping=args.damping, kinematics=args.kinematics)
     options: dict[str, Any] = {
         "target": target,
         "move_time": args.move_time,

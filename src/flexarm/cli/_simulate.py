@@ -67,7 +67,6 @@ def add_args(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``flexarm simulate``; return the exit status (0 = success)."""
-    from flexarm.dynamics import assemble_model
     from flexarm.simulation import (
         DEFAULT_ATOL,
         DEFAULT_RTOL,
@@ -90,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     arm = _args.load_arm(args)
     kp, kd = _args.servo_gains(args, arm.n_links)
     torque = parse_torque_spec(args.torque, arm.n_links)
-    model = assemble_model(
+    model = _args.assemble(
         arm, damping=args.damping, kinematics=args.kinematics, basis=args.basis
     )
     out = Path(args.out) if args.out else None
