@@ -8,6 +8,7 @@ Usage::
     python benchmarks/run.py --no-python-baseline   # skip the slow pure-Python RHS
     python benchmarks/run.py memory --memory-durations=1e3,1e4   # goal 6 (minutes)
     python benchmarks/run.py batch      # goal 7
+    python benchmarks/run.py start      # goal 5: start-up (--no-cold: warm only)
 
 See ``benchmarks/bench_simulate.py`` (a-d) and ``benchmarks/bench_control.py`` (e,
 the compiled servo loop against a Python callback; goals: issue 11's goals 1-4),
@@ -15,8 +16,9 @@ the compiled servo loop against a Python callback; goals: issue 11's goals 1-4),
 (f, sweep points per second with 1 and 2 workers), ``benchmarks/bench_memory.py``
 (memory: peak RSS of long streamed runs, issue 11 goal 6) and
 ``benchmarks/bench_batch.py`` (batch: ``simulate_many`` against a loop of single
-runs, goal 7) for what each item measures; the figures of the last run are in
-``docs/simulation.md`` and ``docs/sweeps.md`` (f).
+runs, goal 7) and ``benchmarks/bench_start.py`` (start: new-process start-up of
+``flexarm modes`` and ``flexarm simulate``, goal 5) for what each item measures;
+the figures of the last run are in ``docs/simulation.md`` and ``docs/sweeps.md`` (f).
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ import bench_batch as bb
 import bench_control as bc
 import bench_memory as bm
 import bench_simulate as bs
+import bench_start as bst
 import bench_sweep as bw
 
 
@@ -64,6 +67,7 @@ def main(argv: list[str]) -> int:
         "goals": lambda: bs.bench_f(python_baseline),
         "memory": lambda: bm.bench_memory(durations),
         "batch": bb.bench_batch,
+        "start": lambda: bst.bench_start("--no-cold" not in argv),
     }
     for item in items:
         t0 = time.perf_counter()

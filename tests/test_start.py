@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 import flexarm
-from flexarm import _jit
+from flexarm import _kernel_cache as _jit
 from flexarm.io.preset_arms import preset_path
 
 ARM = str(preset_path("tekweme_two_link"))
@@ -118,7 +118,7 @@ def _racing_saves(cls: type, path: Path) -> object:
 
 def test_concurrent_overloads_never_load_each_others_code(tmp_path: Path) -> None:
     """The ``descr is NULL`` fault: machine code of one signature under another's."""
-    import numba  # noqa: F401  (configures the cache, flexarm._jit)
+    import numba  # noqa: F401  (configures the cache, flexarm._kernel_cache)
     from numba.core import caching
 
     ours = caching.IndexDataCacheFile

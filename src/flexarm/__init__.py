@@ -15,7 +15,7 @@ loads numba, scipy or matplotlib) is imported on first use.
 
 from __future__ import annotations
 
-from flexarm._jit import install_cache
+from flexarm._kernel_cache import install_cache
 from flexarm._lazy import lazy_attributes
 from flexarm._version import __version__
 from flexarm.description import ArmDescription, FlexibleLink, Joint, TipLoad, TipPayload
@@ -103,4 +103,4 @@ __all__ = [
 
 
 __getattr__, __dir__ = lazy_attributes(__name__, _LAZY)
-install_cache()  # numba's cache of flexarm's kernels in the user cache (flexarm._jit)
+install_cache()  # numba's cache of flexarm's kernels: flexarm._kernel_cache

@@ -1,0 +1,321 @@
+"""numba's disk cache of flexarm's kernels: where it lives, how it is kept safe.
+
+The compiled-kernel cache (issue 11, instant start). :func:`install_cache`, called by
+``import flexarm``, configures numba when numba is imported:
+
+* **Where.** numba's cache files of flexarm's own functions go to
+  :func:`cache_root` ``/<flexarm version>-numba<version>-py<XY>/<subpackage>/``: the
+  user's cache directory (``$FLEXARM_CACHE_DIR``, else ``$XDG_CACHE_HOME/flexarm``
+  or ``~/.cache/flexarm``; ``%LOCALAPPDATA%`` on Windows, ``~/Library/Caches`` on
+  macOS), shared by every checkout and environment of the same versions — an entry
+  is valid while the source file's *content* is unchanged (numba's content hash),
+  wherever the file lives. ``FLEXARM_CACHE_DIR=""`` or a set ``NUMBA_CACHE_DIR``
+  (without ``FLEXARM_CACHE_DIR``) leaves numba's own choice. Other functions (the
+  user's) are untouched.
+* **Safe under concurrency.** numba numbers a function's data files 1, 2, ... in the
+  order its overloads are compiled; two processes compiling different overloads of
+  one function at once (test workers, ``flexarm reproduce``'s warm-up) both write
+  ``<f>.1.nbc`` and leave an index that names the other's machine code for their
+  signature. Loading it runs machine code compiled for other argument types: the
+  ``descr is NULL in PyArray_NewFromDescr`` fault (an array boxed with a dtype read
+  from the wrong constant table), or worse. Here a data file is named after a hash
+  of its index key and written before the index names it, so an index entry always
+  points to code compiled for that key; a lost index update only costs a compile.
+* **Pruned.** Loading an entry refreshes its files' modification time; once a day
+  the entries (of every version) not used for :data:`PRUNE_AFTER_DAYS` are deleted
+  (:func:`prune_cache`), so the entries left behind by edits or old versions go.
+* **No SciPy for cached code.** numba's first compile or cache load imports its
+  ``np.linalg`` support, which imports ``scipy.linalg`` (0.3–1.3 s) only to check
+  that BLAS is there. flexarm's kernels call no BLAS; the check is made without the
+  import (SciPy installed is all it asks), and the first real BLAS use imports SciPy
+  and checks its integer width as numba does.
+
+This module is apart from :mod:`flexarm._jit` because the cache keys of the
+kernels hash that module's source (how a kernel is built); how the cache is kept
+does not change the machine code.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import importlib.abc
+import importlib.util
+import os
+import sys
+import time
+import types
+from pathlib import Path
+from typing import Any
+
+__all__ = [
+    "PRUNE_AFTER_DAYS",
+    "cache_dir",
+    "cache_root",
+    "install_cache",
+    "prune_cache",
+]
+
+#: Cache entries not loaded for this many days are deleted (:func:`prune_cache`).
+PRUNE_AFTER_DAYS = 30.0
+_PACKAGE = Path(__file__).resolve().parent
+_PRUNE_MARK = ".last-pruned"
+
+
+def cache_root(environ: dict[str, str] | None = None) -> Path | None:
+    """The root of flexarm's compiled-kernel cache, or None for numba's own choice.
+
+    Parameters
+    ----------
+    environ : mapping, optional
+        The environment (default ``os.environ``): ``FLEXARM_CACHE_DIR`` (a path; ""
+        for numba's choice), ``NUMBA_CACHE_DIR`` (honoured when set alone),
+        ``XDG_CACHE_HOME``, ``LOCALAPPDATA``.
+
+    Returns
+    -------
+    pathlib.Path or None
+    """
+    env = os.environ if environ is None else environ
+    if "FLEXARM_CACHE_DIR" in env:
+        own = env["FLEXARM_CACHE_DIR"]
+        return Path(own).expanduser() if own else None
+    if env.get("NUMBA_CACHE_DIR"):
+        return None
+    if sys.platform == "win32" and env.get("LOCALAPPDATA"):
+        return Path(env["LOCALAPPDATA"]) / "flexarm" / "Cache"
+    if sys.platform == "darwin":
+        return Path.home() / "Library" / "Caches" / "flexarm"
+    base = env.get("XDG_CACHE_HOME") or ""
+    return (Path(base) if os.path.isabs(base) else Path.home() / ".cache") / "flexarm"
+
+
+def cache_dir(root: Path, numba_version: str) -> Path:
+    """The cache directory of this flexarm, numba and Python version under ``root``."""
+    from flexarm._version import __version__
+
+    py = f"{sys.version_info[0]}{sys.version_info[1]}"
+    return root / f"{__version__}-numba{numba_version}-py{py}"
+
+
+def prune_cache(
+    root: Path, *, max_age_days: float = PRUNE_AFTER_DAYS, now: float | None = None
+) -> list[Path]:
+    """Delete the cache files under ``root`` not used for ``max_age_days``.
+
+    A file's modification time is its last use (a load refreshes it); directories
+    left empty are removed. Errors (a file another process removes) are ignored.
+
+    Parameters
+    ----------
+    root : pathlib.Path
+        :func:`cache_root`.
+    max_age_days : float
+        Age [days] beyond which an unused entry goes.
+    now : float, optional
+        The current time [s since the epoch] (default ``time.time()``).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files deleted.
+    """
+    limit = (time.time() if now is None else now) - max_age_days * 86400.0
+    removed: list[Path] = []
+    for dirpath, _dirs, filenames in os.walk(root, topdown=False):
+        for name in filenames:
+            if not name.endswith((".nbi", ".nbc")):
+                continue
+            path = Path(dirpath) / name
+            with contextlib.suppress(OSError):
+                if path.stat().st_mtime < limit:
+                    path.unlink()
+                    removed.append(path)
+        if Path(dirpath) != root:
+            with contextlib.suppress(OSError):
+                os.rmdir(dirpath)  # only if empty
+    return removed
+
+
+def _prune_daily(root: Path) -> None:
+    """:func:`prune_cache` at most once a day (a marker file's time)."""
+    mark = root / _PRUNE_MARK
+    with contextlib.suppress(OSError):
+        if time.time() - mark.stat().st_mtime < 86400.0:
+            return
+    with contextlib.suppress(OSError):
+        root.mkdir(parents=True, exist_ok=True)
+        mark.touch()
+        prune_cache(root)
+
+
+def _configure_numba() -> None:
+    """Point numba's cache of flexarm's functions at :func:`cache_dir`, name data
+    files after their keys, skip the SciPy import of the BLAS check (module
+    docstring). Idempotent; a numba without these internals is left as it is."""
+    import numba
+
+    if getattr(numba, "_flexarm_configured", False):
+        return
+    numba._flexarm_configured = True  # type: ignore[attr-defined]
+    try:
+        from numba.core import caching
+        from numba.core.cpu import CPUContext
+    except ImportError:  # pragma: no cover - another numba
+        return
+    root = cache_root()
+    if root is not None:
+        _install_locator(caching, cache_dir(root, numba.__version__))
+        _prune_daily(root)
+    _install_index(caching, root)
+    _install_blas_check(CPUContext)
+
+
+def _install_locator(caching: Any, directory: Path) -> None:
+    """numba's cache of functions defined in flexarm's source files in ``directory``."""
+    base = getattr(caching, "_SourceFileBackedLocatorMixin", None)
+    abstract = getattr(caching, "_CacheLocator", None)
+    impl = getattr(caching, "CacheImpl", None)
+    if base is None or abstract is None or impl is None:  # pragma: no cover
+        return
+
+    class FlexarmCacheLocator(base, abstract):  # type: ignore[misc, valid-type]
+        """flexarm's functions: the content-stamped entries in the user cache."""
+
+        def __init__(self, py_func: Any, py_file: str) -> None:
+            self._py_file = py_file
+            self._lineno = py_func.__code__.co_firstlineno
+            sub = Path(py_file).resolve().parent.relative_to(_PACKAGE)
+            self._cache_path = str(directory.joinpath(*sub.parts))
+
+        def get_cache_path(self) -> str:
+            return self._cache_path
+
+        @classmethod
+        def from_function(cls, py_func: Any, py_file: str) -> Any:
+            try:
+                Path(py_file).resolve().relative_to(_PACKAGE)
+            except (ValueError, OSError):
+                return None  # not flexarm's: numba's own locators
+            return super().from_function(py_func, py_file)
+
+    impl._locator_classes.insert(0, FlexarmCacheLocator)
+
+
+def _install_index(caching: Any, root: Path | None) -> None:
+    """Data files named after their index keys; those under ``root`` touched on use."""
+    parent = getattr(caching, "IndexDataCacheFile", None)
+    if parent is None or getattr(parent, "_flexarm", False):  # pragma: no cover
+        return
+    home = None if root is None else str(root.resolve())
+
+    class FlexarmIndexDataCacheFile(parent):  # type: ignore[misc, valid-type]
+        """numba's index and data files, a data file named after its key.
+
+        Compatible both ways with numba's own: the index maps a key to its data
+        file's name, whatever the name.
+        """
+
+        _flexarm = True
+
+        def __init__(self, cache_path: str, filename_base: str, source_stamp: Any):
+            super().__init__(cache_path, filename_base, source_stamp)
+            self._base = filename_base
+            self._ours = home is not None and os.path.abspath(cache_path).startswith(
+                home
+            )
+
+        def save(self, key: Any, data: Any) -> None:
+            text = repr(key)
+            if " at 0x" in text:  # a key that is not the same in the next process
+                return super().save(key, data)
+            digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+            name = f"{self._base}.{digest}.nbc"
+            self._save_data(name, data)  # before an index names it
+            overloads = self._load_index()
+            if overloads.get(key) != name:
+                overloads[key] = name
+                self._save_index(overloads)
+
+        def _load_data(self, name: str) -> Any:
+            tup = super()._load_data(name)
+            if self._ours:  # the last use, for prune_cache
+                with contextlib.suppress(OSError):
+                    os.utime(self._data_path(name))
+                    os.utime(self._index_path)
+            return tup
+
+    caching.IndexDataCacheFile = FlexarmIndexDataCacheFile
+
+
+def _install_blas_check(cpu_context: type) -> None:
+    """numba's BLAS check at its first compile or load without importing SciPy."""
+    original = cpu_context.load_additional_registries  # type: ignore[attr-defined]
+    if getattr(original, "_flexarm", False):  # pragma: no cover
+        return
+
+    def load_additional_registries(self: Any) -> Any:
+        if "numba.np.arraymath" not in sys.modules:
+            from numba.np import linalg
+
+            real = linalg.ensure_blas
+
+            def scipy_present() -> None:
+                if importlib.util.find_spec("scipy") is None:
+                    raise ImportError("scipy 0.16+ is required for linear algebra")
+
+            linalg.ensure_blas = scipy_present
+            try:
+                from numba.np import arraymath
+            finally:
+                linalg.ensure_blas = real
+            if getattr(arraymath, "ensure_blas", None) is scipy_present:
+                arraymath.ensure_blas = real
+        return original(self)
+
+    load_additional_registries._flexarm = True  # type: ignore[attr-defined]
+    cpu_context.load_additional_registries = load_additional_registries  # type: ignore[attr-defined]
+
+
+class _AfterNumba(importlib.abc.Loader):
+    """numba's loader, then :func:`_configure_numba`."""
+
+    def __init__(self, loader: Any) -> None:
+        self._loader = loader
+
+    def create_module(self, spec: Any) -> Any:
+        return self._loader.create_module(spec)
+
+    def exec_module(self, module: types.ModuleType) -> None:
+        self._loader.exec_module(module)
+        _configure_numba()
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._loader, name)
+
+
+class _NumbaFinder(importlib.abc.MetaPathFinder):
+    """Finds numba as the other finders do, with :class:`_AfterNumba` as loader."""
+
+    def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
+        if fullname != "numba":
+            return None
+        with contextlib.suppress(ValueError):
+            sys.meta_path.remove(self)
+        spec = importlib.util.find_spec("numba")
+        if spec is not None and spec.loader is not None:
+            spec.loader = _AfterNumba(spec.loader)
+        return spec
+
+
+def install_cache() -> None:
+    """Configure numba for flexarm's cache (module docstring) when it is imported.
+
+    numba's cache locator is chosen when a function is decorated, so this runs
+    before any of flexarm's modules imports numba: now if numba is loaded, else
+    right after its import (a one-shot import hook; numba is not imported here).
+    """
+    if "numba" in sys.modules:
+        _configure_numba()
+    elif not any(isinstance(f, _NumbaFinder) for f in sys.meta_path):
+        sys.meta_path.insert(0, _NumbaFinder())
