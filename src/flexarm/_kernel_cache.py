@@ -152,7 +152,8 @@ def _prune_daily(root: Path) -> None:
 def _configure_numba() -> None:
     """Point numba's cache of flexarm's functions at :func:`cache_dir`, name data
     files after their keys, skip the SciPy import of the BLAS check (module
-    docstring). Idempotent; a numba without these internals is left as it is."""
+    docstring). Idempotent; a numba without these internals, or a home directory
+    that cannot be found, leaves numba as it is (never a failed numba import)."""
     import numba
 
     if getattr(numba, "_flexarm_configured", False):
@@ -161,9 +162,10 @@ def _configure_numba() -> None:
     try:
         from numba.core import caching
         from numba.core.cpu import CPUContext
-    except ImportError:  # pragma: no cover - another numba
-        return
-    root = cache_root()
+
+        root = cache_root()
+    except (ImportError, RuntimeError, KeyError):  # pragma: no cover
+        return  # another numba; Path.home() unknown
     if root is not None:
         _install_locator(caching, cache_dir(root, numba.__version__))
         _prune_daily(root)
