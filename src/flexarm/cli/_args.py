@@ -399,7 +399,9 @@ def assemble(arm: ArmDescription, **options: Any) -> Any:
     A command assembles one model: its link modes take milliseconds interpreted,
     where loading their compiled kernels costs about a second in a new process
     (issue 11, instant start); the two agree to rounding (``tests/test_jit.py``).
-    ``flexarm modes`` and ``flexarm animate`` compute their link modes the same way.
+    ``flexarm modes`` and ``flexarm animate`` compute their link modes the same way;
+    ``flexarm linearize`` keeps the compiled ones (its matrices equal the library's
+    bit for bit, ``tests/cli/test_linearize.py``).
 
     Returns
     -------

@@ -124,6 +124,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``flexarm linearize``; return the exit status (0 = success)."""
     from flexarm.analysis.export import EXPORT_SUFFIXES
     from flexarm.analysis.linearization import linearize
+    from flexarm.dynamics import assemble_model
 
     arm = _args.load_arm(args)
     n = arm.n_links
@@ -136,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
     if args.input is not None and not args.bode:
         raise ParameterError("`--input` chooses the inputs of `--bode`; give `--bode`")
     _args.check_output_dirs(("--out", out), ("--bode", args.bode))
-    model = _args.assemble(
+    model = assemble_model(
         arm, damping=args.damping, kinematics=args.kinematics, basis=args.basis
     )
     lin = linearize(model, shafts=args.shafts, kp=kp, kd=kd, outputs=args.outputs)
