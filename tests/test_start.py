@@ -83,12 +83,16 @@ def test_prune_cache_removes_only_unused_entries(tmp_path: Path) -> None:
         new_dir / "stale.f-1.py311.cd34.nbc": now - 31 * day,
         new_dir / "notes.txt": now - 400 * day,  # not a cache file: kept
     }
-    for path, mtime in files.items():
+    other = tmp_path / "other-tool" / "f.nbc"  # not a version directory: kept
+    other.parent.mkdir()
+    files_kept = {other: now - 400 * day}
+    for path, mtime in {**files, **files_kept}.items():
         path.write_bytes(b"x")
         os.utime(path, (mtime, mtime))
     removed = _jit.prune_cache(tmp_path, max_age_days=30.0, now=now)
     unused = [p for p, t in files.items() if p.suffix != ".txt" and t < now - 30 * day]
     assert sorted(removed) == sorted(unused)
+    assert other.exists()
     assert not old_dir.exists()  # emptied: gone
     assert not old_dir.parent.exists()
     assert {p.name for p in new_dir.iterdir()} == {

@@ -103,8 +103,10 @@ def prune_cache(
 ) -> list[Path]:
     """Delete the cache files under ``root`` not used for ``max_age_days``.
 
-    A file's modification time is its last use (a load refreshes it); directories
-    left empty are removed. Errors (a file another process removes) are ignored.
+    Only numba's files (``.nbi``, ``.nbc``) in the version directories of
+    :func:`cache_dir` are considered. A file's modification time is its last use (a
+    load refreshes it); directories left empty are removed. Errors (a file another
+    process removes) are ignored.
 
     Parameters
     ----------
@@ -122,16 +124,20 @@ def prune_cache(
     """
     limit = (time.time() if now is None else now) - max_age_days * 86400.0
     removed: list[Path] = []
-    for dirpath, _dirs, filenames in os.walk(root, topdown=False):
-        for name in filenames:
-            if not name.endswith((".nbi", ".nbc")):
-                continue
-            path = Path(dirpath) / name
-            with contextlib.suppress(OSError):
-                if path.stat().st_mtime < limit:
-                    path.unlink()
-                    removed.append(path)
-        if Path(dirpath) != root:
+    try:  # only the version directories (cache_dir): never another tool's files
+        versions = [d for d in root.iterdir() if d.is_dir() and "-numba" in d.name]
+    except OSError:
+        return removed
+    for version in versions:
+        for dirpath, _dirs, filenames in os.walk(version, topdown=False):
+            for name in filenames:
+                if not name.endswith((".nbi", ".nbc")):
+                    continue
+                path = Path(dirpath) / name
+                with contextlib.suppress(OSError):
+                    if path.stat().st_mtime < limit:
+                        path.unlink()
+                        removed.append(path)
             with contextlib.suppress(OSError):
                 os.rmdir(dirpath)  # only if empty
     return removed
