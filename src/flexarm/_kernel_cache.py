@@ -21,6 +21,8 @@ The compiled-kernel cache (issue 11, instant start). :func:`install_cache`, call
   from the wrong constant table), or worse. Here a data file is named after a hash
   of its index key and written before the index names it, so an index entry always
   points to code compiled for that key; a lost index update only costs a compile.
+  This naming serves every cached function of the process (numba reads whatever
+  name an index gives, so the files stay compatible with plain numba both ways).
 * **Pruned.** Loading an entry refreshes its files' modification time; once a day
   the entries (of every version) not used for :data:`PRUNE_AFTER_DAYS` are deleted
   (:func:`prune_cache`), so the entries left behind by edits or old versions go.
