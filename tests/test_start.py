@@ -167,7 +167,10 @@ def test_flexarm_kernels_are_cached_in_the_cache_dir_and_reloaded(
     assert runs[0] == ["1", "0", "1"]
     assert runs[1] == ["1", "1", "0"]
     key = _jit.cache_dir(tmp_path, __import__("numba").__version__)
-    names = [p.name for p in (key / "modal").iterdir()]
+    names = [p.name for p in (key / "modal").rglob("*") if p.is_file()]
+    # in a directory named after the source file's content
+    (home,) = {p.parent for p in (key / "modal").rglob("count._negative_pivots*")}
+    assert home.name.startswith("count-")
     assert any(n.startswith("count._negative_pivots") and n.endswith(".nbi")
                for n in names)  # fmt: skip
     assert tree() == before  # nothing written beside the source

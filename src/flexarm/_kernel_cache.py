@@ -3,9 +3,9 @@
 The compiled-kernel cache (issue 11, instant start). :func:`install_cache`, called by
 ``import flexarm``, configures numba when numba is imported:
 
-* **Where.** numba's cache files of flexarm's own functions go to
-  :func:`cache_root` ``/<flexarm version>-numba<version>-py<XY>/<subpackage>/``: the
-  user's cache directory (``$FLEXARM_CACHE_DIR``, else ``$XDG_CACHE_HOME/flexarm``
+* **Where.** numba's cache files of flexarm's own functions go to :func:`cache_root`
+  ``/<flexarm version>-numba<version>-py<XY>/<subpackage>/<module>-<content hash>/``:
+  the user's cache directory (``$FLEXARM_CACHE_DIR``, else ``$XDG_CACHE_HOME/flexarm``
   or ``~/.cache/flexarm``; ``%LOCALAPPDATA%`` on Windows, ``~/Library/Caches`` on
   macOS), shared by every checkout and environment of the same versions — an entry
   is valid while the source file's *content* is unchanged (numba's content hash),
@@ -40,6 +40,7 @@ does not change the machine code.
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import importlib.abc
 import importlib.util
@@ -195,8 +196,13 @@ def _install_locator(caching: Any, directory: Path) -> None:
         def __init__(self, py_func: Any, py_file: str) -> None:
             self._py_file = py_file
             self._lineno = py_func.__code__.co_firstlineno
-            sub = Path(py_file).resolve().parent.relative_to(_PACKAGE)
-            self._cache_path = str(directory.joinpath(*sub.parts))
+            path = Path(py_file).resolve()
+            sub = path.parent.relative_to(_PACKAGE)
+            # one directory per content of the source file: checkouts with other
+            # contents of a file keep their own entries (no index overwritten back
+            # and forth), checkouts with the same content share them
+            here = f"{path.stem}-{_content_hash(str(path))}"
+            self._cache_path = str(directory.joinpath(*sub.parts, here))
 
         def get_cache_path(self) -> str:
             return self._cache_path
@@ -210,6 +216,12 @@ def _install_locator(caching: Any, directory: Path) -> None:
             return super().from_function(py_func, py_file)
 
     impl._locator_classes.insert(0, FlexarmCacheLocator)
+
+
+@functools.cache
+def _content_hash(path: str) -> str:
+    """A short hash of the content of the source file ``path``."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:12]
 
 
 def _install_index(caching: Any, root: Path | None) -> None:
