@@ -102,16 +102,20 @@ def test_prune_cache_removes_only_unused_entries(tmp_path: Path) -> None:
     }
 
 
-def _racing_saves(cls: type, path: Path) -> object:
+def _racing_saves(cls: type, path: Path, in_flexarm_cache: bool = False) -> object:
     """Two processes save overloads A and B of one function at the same time.
 
     Both read the (empty) index before either writes it; their index writes land in
     the order A, B and their data files after them, B's then A's (numba's save()
     writes the index, then the data). Returns what a third process loads for B.
+    ``in_flexarm_cache``: the files are in flexarm's cache directory (tests must not
+    write into the user's real one, so the instances are told so).
     """
     procs = {key: cls(str(path), "f-1.py311", "stamp") for key in "AB"}
     pending: list[tuple[str, str, object]] = []
     for key, proc in procs.items():
+        if in_flexarm_cache:
+            proc._ours = True
         proc._load_index = dict  # the view from before the other's index
         proc._save_data = lambda name, data, k=key: pending.append((k, name, data))
         proc.save((key,), f"code for {key}")
@@ -132,8 +136,11 @@ def test_concurrent_overloads_never_load_each_others_code(tmp_path: Path) -> Non
     (tmp_path / "flexarm").mkdir()
     # numba's numbered data files: B's index entry names A's machine code
     assert _racing_saves(original, tmp_path / "numba") == "code for A"
-    # named after the key: B's entry names B's code
-    assert _racing_saves(ours, tmp_path / "flexarm") == "code for B"
+    # in flexarm's cache, named after the key: B's entry names B's code
+    assert _racing_saves(ours, tmp_path / "flexarm", True) == "code for B"
+    # any other function's cache keeps numba's own naming (the user's untouched)
+    (tmp_path / "other").mkdir()
+    assert _racing_saves(ours, tmp_path / "other") == "code for A"
 
 
 def test_flexarm_kernels_are_cached_in_the_cache_dir_and_reloaded(

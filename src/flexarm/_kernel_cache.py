@@ -21,8 +21,9 @@ The compiled-kernel cache (issue 11, instant start). :func:`install_cache`, call
   from the wrong constant table), or worse. Here a data file is named after a hash
   of its index key and written before the index names it, so an index entry always
   points to code compiled for that key; a lost index update only costs a compile.
-  This naming serves every cached function of the process (numba reads whatever
-  name an index gives, so the files stay compatible with plain numba both ways).
+  This naming serves flexarm's cache only (other functions keep numba's own
+  naming); numba reads whatever name an index gives, so the files stay compatible
+  with plain numba both ways.
 * **Pruned.** Loading an entry refreshes its files' modification time; once a day
   the entries (of every version) not used for :data:`PRUNE_AFTER_DAYS` are deleted
   (:func:`prune_cache`), so the entries left behind by edits or old versions go.
@@ -249,7 +250,9 @@ def _install_index(caching: Any, root: Path | None) -> None:
 
         def save(self, key: Any, data: Any) -> None:
             text = repr(key)
-            if " at 0x" in text:  # a key that is not the same in the next process
+            if not self._ours or " at 0x" in text:
+                # not flexarm's cache (the user's functions: numba's own naming),
+                # or a key that is not the same in the next process
                 return super().save(key, data)
             digest = hashlib.sha256(text.encode()).hexdigest()[:16]
             name = f"{self._base}.{digest}.nbc"
