@@ -11,6 +11,7 @@ subcommands then receive validated values, not text.
 from __future__ import annotations
 
 import argparse
+import contextlib
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -332,20 +333,35 @@ def add_basis(
 
 
 def assemble(
-    args: argparse.Namespace, arm: ArmDescription, *, time_domain: bool = False
+    args: argparse.Namespace,
+    arm: ArmDescription,
+    *,
+    time_domain: bool = False,
+    interpreted_modes: bool = False,
 ) -> Any:
     """The ``ArmModel`` of a command: ``--damping``, ``--kinematics`` and ``--basis``
-    for ``--shafts`` (:func:`model_basis`)."""
+    for ``--shafts`` (:func:`model_basis`).
+
+    ``interpreted_modes``: the link modes are computed as Python. A command assembles
+    one model: its link modes take milliseconds interpreted, where loading their
+    compiled kernels costs about a second in a new process (issue 11, instant
+    start); the two agree to rounding (``tests/test_jit.py``). ``simulate`` and
+    ``move`` take it, as ``flexarm modes`` and ``flexarm animate`` compute their link
+    modes; ``flexarm linearize`` keeps the compiled ones (its matrices equal the
+    library's bit for bit, ``tests/cli/test_linearize.py``).
+    """
+    from flexarm._jit import interpreted
     from flexarm.dynamics import assemble_model
 
     basis, shafts = model_basis(args.basis, args.shafts, arm, time_domain=time_domain)
-    return assemble_model(
-        arm,
-        damping=args.damping,
-        kinematics=args.kinematics,
-        basis=basis,
-        shafts=shafts,
-    )
+    with interpreted() if interpreted_modes else contextlib.nullcontext():
+        return assemble_model(
+            arm,
+            damping=args.damping,
+            kinematics=args.kinematics,
+            basis=basis,
+            shafts=shafts,
+        )
 
 
 def model_basis(

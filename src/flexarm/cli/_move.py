@@ -241,7 +241,7 @@ def run(args: argparse.Namespace) -> int:
     design = _design(args)
     out = Path(args.out) if args.out else None
     _args.check_output_dirs(("--out", out), ("--plot", args.plot))  # before the run
-    model = _args.assemble(args, arm, time_domain=True)
+    model = _args.assemble(args, arm, time_domain=True, interpreted_modes=True)
     options: dict[str, Any] = {
         "target": target,
         "move_time": args.move_time,

@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     arm = _args.load_arm(args)
     kp, kd = _args.servo_gains(args, arm.n_links)
     torque = parse_torque_spec(args.torque, arm.n_links)
-    model = _args.assemble(args, arm, time_domain=True)
+    model = _args.assemble(args, arm, time_domain=True, interpreted_modes=True)
     out = Path(args.out) if args.out else None
     _args.check_output_dirs(("--out", out), ("--plot", args.plot))  # before the run
     servo = args.shafts == "servo"  # --torque is then added to the loop's torque
