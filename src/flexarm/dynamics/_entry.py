@@ -1,27 +1,22 @@
 """The model's numba entry points, one definition for every kinematics.
 
-``mass_matrix``, ``bias_forces``, ``gravity_forces``, ``model_terms`` and
-``forward_dynamics`` of the equations of motion (MODEL.md §4)
+``mass_matrix``, ``bias_forces``, ``gravity_forces``, ``model_terms``,
+``forward_dynamics`` and ``forward_dynamics_into`` of the equations of motion
+(MODEL.md §4)
 
     M(q) qdd + h(q, qd) + D qd + K q + g(q) = Q u
 
-take the packed parameters of the model (``ArmModel.kernel_params``). The kinematics
-is data, not code: the type of ``params`` picks the assembler of ``M``, ``h`` and
-``g`` when numba compiles an entry point (:func:`assemble`, an ``overload``), so each
-entry point is compiled once per parameter type, with no run-time dispatch:
-
-* :class:`~flexarm.dynamics._kernels.KernelParams`: MODEL.md §3, small slopes
-  (:func:`flexarm.dynamics._kernels._assemble`);
-* :class:`~flexarm.dynamics._consistent.ConsistentParams`: the second-order
-  kinematics (:func:`flexarm.dynamics._consistent._assemble`).
+take the packed parameters of the model (``ArmModel.kernel_params``, a
+:class:`~flexarm.dynamics._kernels.KernelParams`). The kinematics is data, not code:
+two flags of the parameters, read by the one assembler
+:func:`flexarm.dynamics._kernels._assemble`; so each entry point is compiled once,
+for every kinematics.
 
 Every entry point is ``@numba.njit(cache=True)``; the plain Python version is its
-``.py_func`` (which dispatches on ``type(params)`` at run time, to the compiled
-assemblers). numba's disk cache
-checks only the source file of the cached function, while these link the compiled
-assemblers of the kinematics modules; so the cache entries are named after a hash
-of the three source files (:data:`SOURCES`), and an edited assembler is never served
-stale.
+``.py_func`` (calling the compiled assembler). numba's disk cache checks only the
+source file of the cached function, while these link the compiled kernels of
+:mod:`flexarm.dynamics._kernels`; so the cache entries are named after a hash of the
+source files (:data:`SOURCES`), and an edited kernel is never served stale.
 """
 
 from __future__ import annotations
@@ -32,15 +27,19 @@ from typing import Any
 
 import numba
 import numpy as np
-from numba.extending import overload
 
 from flexarm.dynamics import _consistent, _kernels
 from flexarm.dynamics._consistent import joint_positions, joint_positions_series
-from flexarm.dynamics._kernels import _applied_forces, _solve_free
+from flexarm.dynamics._kernels import (
+    WORK,
+    _applied_forces_into,
+    _assemble,
+    _mirror,
+    _solve_free_into,
+)
 
 __all__ = [
     "SOURCES",
-    "assemble",
     "bias_forces",
     "forward_dynamics",
     "forward_dynamics_into",
@@ -51,13 +50,7 @@ __all__ = [
     "model_terms",
 ]
 
-#: The assembler of each kinematics, by parameter type.
-_ASSEMBLERS: dict[type, Any] = {
-    _kernels.KernelParams: _kernels._assemble,
-    _consistent.ConsistentParams: _consistent._assemble,
-}
-
-#: Source files the compiled entry points depend on (this one, the assemblers').
+#: Source files the compiled entry points depend on (this one, the kernels').
 SOURCES: tuple[str, ...] = (__file__, str(_kernels.__file__), str(_consistent.__file__))
 
 _KEY = hashlib.sha256(b"".join(Path(f).read_bytes() for f in SOURCES)).hexdigest()[:10]
@@ -69,48 +62,23 @@ def _cached(func: Any) -> Any:
     return numba.njit(cache=True)(func)
 
 
-def assemble(q, qd, p, M, h, g, want_h):
-    """Fill ``M`` (N, N), ``h`` (N,) and ``g`` (N,) in place (zeroed by the caller).
-
-    The assembler of the kinematics of ``p`` (the packed parameters); ``h`` only if
-    ``want_h``. In compiled code the choice is made at compile time
-    (:func:`_overload_assembler`).
-    """
-    _ASSEMBLERS[type(p)](q, qd, p, M, h, g, want_h)
-
-
-def _overload_assembler(params_type: type, kernel: Any) -> None:
-    """Compile :func:`assemble` as ``kernel`` for parameters of ``params_type``.
-
-    The overload's implementation is the assembler's own Python function with its
-    jit options (``fastmath``), so the entry point calls the physics directly, as
-    a copy of the wrapper in the kinematics' module did: the same machine code. A
-    trampoline calling the assembler's dispatcher instead (inlined or not) would add
-    a reference take and release for each of the ~25 arrays of ``p`` per call (twice
-    the ``NRT_incref``/``NRT_decref`` of the direct call).
-    """
-    options: Any = {"fastmath": kernel.targetoptions.get("fastmath", False)}
-
-    @overload(assemble, jit_options=options)
-    def _assemble_for(q, qd, p, M, h, g, want_h):
-        if getattr(p, "instance_class", None) is params_type:
-            return kernel.py_func
-        return None
-
-
-for _type, _kernel in _ASSEMBLERS.items():
-    _overload_assembler(_type, _kernel)
-
-
 def _cached_inline(func: Any) -> Any:
-    """:func:`_cached`, and inlined (numba IR) into its jitted callers.
-
-    Each call of a separately compiled function passing the packed parameters
-    takes and releases a reference on each of their ~20 arrays; inlined, the
-    caller's unpacking serves.
-    """
+    """:func:`_cached`, and inlined (numba IR) into its jitted callers."""
     func.__qualname__ = f"{func.__qualname__}_{_KEY}"
     return numba.njit(cache=True, inline="always")(func)
+
+
+@_cached_inline
+def _terms(q, qd, params, want_h):
+    """``(M, h, g)``, shapes (N, N) (symmetric), (N,), (N,); ``h`` zero unless
+    ``want_h``."""
+    N = q.shape[0]
+    M = np.zeros((N, N))
+    h = np.zeros(N)
+    g = np.zeros(N)
+    _assemble(q, qd, params, M, h, g, want_h, np.zeros(WORK * N))
+    _mirror(M)
+    return M, h, g
 
 
 @_cached
@@ -121,15 +89,10 @@ def mass_matrix(q, params):
     ----------
     q : ndarray, shape (N,)
         Generalised coordinates [rad, m].
-    params : KernelParams or ConsistentParams
+    params : KernelParams
         Packed model parameters (``ArmModel.kernel_params``).
     """
-    N = q.shape[0]
-    M = np.zeros((N, N))
-    h = np.zeros(N)
-    g = np.zeros(N)
-    assemble(q, np.zeros(N), params, M, h, g, False)
-    return M
+    return _terms(q, np.zeros(q.shape[0]), params, False)[0]
 
 
 @_cached
@@ -138,34 +101,19 @@ def bias_forces(q, qd, params):
 
     ``h = dM/dt qd - 1/2 d(qd^T M qd)/dq`` (MODEL.md §4).
     """
-    N = q.shape[0]
-    M = np.zeros((N, N))
-    h = np.zeros(N)
-    g = np.zeros(N)
-    assemble(q, qd, params, M, h, g, True)
-    return h
+    return _terms(q, qd, params, True)[1]
 
 
 @_cached
 def gravity_forces(q, params):
     """Gravity vector ``g(q) = dV_g/dq`` [N m, N], shape (N,); zero without gravity."""
-    N = q.shape[0]
-    M = np.zeros((N, N))
-    h = np.zeros(N)
-    g = np.zeros(N)
-    assemble(q, np.zeros(N), params, M, h, g, False)
-    return g
+    return _terms(q, np.zeros(q.shape[0]), params, False)[2]
 
 
 @_cached
 def model_terms(q, qd, params):
     """``(M, h, g)`` in one pass; shapes (N, N), (N,), (N,)."""
-    N = q.shape[0]
-    M = np.zeros((N, N))
-    h = np.zeros(N)
-    g = np.zeros(N)
-    assemble(q, qd, params, M, h, g, True)
-    return M, h, g
+    return _terms(q, qd, params, True)
 
 
 @_cached
@@ -183,7 +131,7 @@ def forward_dynamics(q, qd, u, free, params):
         Joint torques [N m].
     free : ndarray of bool, shape (N,)
         Which coordinates are free.
-    params : KernelParams or ConsistentParams
+    params : KernelParams
         Packed model parameters.
 
     Returns
@@ -191,12 +139,9 @@ def forward_dynamics(q, qd, u, free, params):
     ndarray, shape (N,)
         ``qdd``; all NaN if ``M_ff`` is not positive definite.
     """
-    N = q.shape[0]
-    M = np.zeros((N, N))
-    h = np.zeros(N)
-    g = np.zeros(N)
-    assemble(q, qd, params, M, h, g, True)
-    return _solve_free(M, _applied_forces(q, qd, u, h, g, params), free)
+    out = np.empty(q.shape[0])
+    forward_dynamics_into(q, qd, u, free, params, out)
+    return out
 
 
 @_cached_inline
@@ -219,75 +164,17 @@ def forward_dynamics_into(q, qd, u, free, params, out):
         Joint torques [N m].
     free : ndarray of bool, shape (N,)
         Which coordinates are free.
-    params : KernelParams or ConsistentParams
+    params : KernelParams
         Packed model parameters.
     out : ndarray, shape (N,)
         Receives ``qdd`` [rad/s^2, m/s^2].
     """
     N = q.shape[0]
-    ws = np.zeros(N * N + 3 * N)
+    ws = np.zeros(N * N + (3 + WORK) * N)
     M = ws[: N * N].reshape((N, N))
     h = ws[N * N : N * N + N]
     g = ws[N * N + N : N * N + 2 * N]
-    b = ws[N * N + 2 * N :]
-    assemble(q, qd, params, M, h, g, True)
-    n_u = u.shape[0]
-    nf = 0
-    for k in range(N):
-        if free[k]:
-            r = -h[k] - g[k] - params.damping_diag[k] * qd[k]
-            r -= params.stiffness_diag[k] * q[k]
-            if k < n_u:
-                r += u[k]
-            b[nf] = r
-            nf += 1
-    # gather M_ff into the leading nf x nf block, row-major: entry (s, t) goes to
-    # s nf + t <= r N + c, its source, and sources are read in increasing order, so
-    # no source is overwritten before it is read
-    flat = ws[: N * N]
-    s = 0
-    for r in range(N):
-        if free[r]:
-            t = 0
-            for c in range(N):
-                if free[c]:
-                    flat[s * nf + t] = flat[r * N + c]
-                    t += 1
-            s += 1
-    A = ws[: nf * nf].reshape((nf, nf))
-    ok = True
-    for j in range(nf):  # Cholesky, lower triangle, in place
-        d = A[j, j]
-        for k in range(j):
-            d -= A[j, k] * A[j, k]
-        if not d > 0.0:
-            ok = False
-            break
-        d = np.sqrt(d)
-        A[j, j] = d
-        for i in range(j + 1, nf):
-            v = A[i, j]
-            for k in range(j):
-                v -= A[i, k] * A[j, k]
-            A[i, j] = v / d
-    if not ok:
-        for k in range(N):
-            out[k] = np.nan
-        return
-    for i in range(nf):
-        v = b[i]
-        for k in range(i):
-            v -= A[i, k] * b[k]
-        b[i] = v / A[i, i]
-    for i in range(nf - 1, -1, -1):
-        v = b[i]
-        for k in range(i + 1, nf):
-            v -= A[k, i] * b[k]
-        b[i] = v / A[i, i]
-    s = 0
-    for k in range(N):
-        if free[k]:
-            out[k] = b[s]
-            s += 1
-        else:
-            out[k] = 0.0
+    b = ws[N * N + 2 * N : N * N + 3 * N]
+    _assemble(q, qd, params, M, h, g, True, ws[N * N + 3 * N :])
+    _applied_forces_into(q, qd, u, h, g, params, b)
+    _solve_free_into(M, b, free, out)

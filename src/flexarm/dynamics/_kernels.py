@@ -1,40 +1,52 @@
-"""Numba kernels of the small-slope model: M(q), h(q, qd), g(q) and the solve.
+"""The one numba assembler of the model: M(q), h(q, qd), g(q) for every kinematics.
 
 One source of truth for the equations of motion (MODEL.md §4)
 
     M(q) qdd + h(q, qd) + D qd + K q + g(q) = Q u
 
-with MODEL.md §3's kinematics: :class:`KernelParams` and their assembler
-``_assemble``, plus the Cholesky solve of the free coordinates that every kinematics
-shares (``_solve_free``, ``_applied_forces``). The entry points (``mass_matrix``,
-``forward_dynamics``, ...) are defined once for all kinematics in
-:mod:`flexarm.dynamics._entry`, which picks ``_assemble`` for a ``KernelParams``.
+for MODEL.md §3's small-slope kinematics and for the kinematics consistent to second
+order in the slopes (``kinematics="consistent"``, ``"rotation"``, ``"foreshortening"``;
+docs/investigations/free_shaft_nonlinearity.md). The kinematics is data: two flags of
+the packed parameters (:class:`KernelParams`), read by the one assembler
+:func:`_assemble`. The entry points (``mass_matrix``, ``forward_dynamics``, ...) are
+in :mod:`flexarm.dynamics._entry`; the node rule of the consistent kinematics is
+:func:`flexarm.dynamics._consistent.consistent_params`.
 
 Every kernel is ``@numba.njit(cache=True)``; the plain NumPy version of each is its
 ``.py_func`` attribute (used as the baseline of the benchmarks and in debugging).
 
 Formulation
 -----------
-All 2x2 matrices of the kinematics (MODEL.md §3) have the form ``a I + b S`` with
-``S = [[0, -1], [1, 0]]``; they commute with one another and act on the plane like the
-complex number ``a + i b``. With ``e_k = y'_k(l_k)`` and
-``Theta_i = sum_{k<=i} theta_k``
+Complex numbers stand for plane vectors. A point of link i is ``p = r_i + W_i z(x)``
+with ``z = x - s(x) + i y(x)``, ``y = phi^T delta_i``, the axial foreshortening
+``s = 1/2 delta_i^T G_i(x) delta_i``, ``G_i(x) = int_0^x phi' phi'^T`` (zero without
+the ``foreshortening`` flag), and ``W_i = exp(i Theta_i) prod_{k<i} E_k`` with
+``E_k = 1 + i e_k`` (MODEL.md §3) or ``exp(i e_k)`` (the ``rotation`` flag),
+``e_k = y_k'(l_k)``, ``Theta_i = sum_{k<=i} theta_k``. Its Jacobian (a complex row
+over ``q``) is ``J = A_i + z B_i + W_i sum_j dz_j e_j`` with ``A_i = dr_i/dq``,
+``B_i = dW_i/dq = W_i L_i`` and ``dz_j = -(G delta)_j + i phi_j``; the bias
+acceleration (``qdd = 0``) is ``a = a_r + b z + W zeta``, ``zeta = 2 om zdot +
+zddot|_(qdd=0)``, ``om = Wdot / W``, ``b = Wddot|_(qdd=0)``. Lagrange's equations of
+the holonomic points give ``M = sum m Re(J^H J)``, ``h = sum m Re(J^H a)``,
+``g = grav sum m Im(J)``. Per link the sums reduce to a few integrals (``int rho z``,
+``int rho |z|^2``, ``int rho dz_j``, ``int rho conj(z) dz_j``,
+``int rho Re(conj(dz_j) dz_k)`` and the matching bias integrals):
 
-    W_i = exp(i Theta_i) prod_{k<i} (1 + i e_k),
-    r_{i+1} = r_i + W_i (l_i + i y_i(l_i)),   p_i(x) = r_i + W_i (x + i y_i(x)).
+* without foreshortening ``z`` is linear in ``delta`` and they are closed forms of the
+  link's Gram matrix ``int rho u u^T`` (``u = [1, x, phi_1..phi_m]``), computed once
+  when the model is assembled, hub mass (at ``z = 0``) and payload (at ``x = l_n``)
+  included: the constant per-link block;
+* with it they are sums over the link's quadrature nodes, the hub and the payload
+  being two more nodes (weight = mass).
 
-The Jacobian of a point of link i is ``J_i(x) = A_i + x B_i + sum_j phi_ij(x) C_ij``
-(complex rows of length n_q) with ``A_i = dr_i/dq``, ``B_i = dW_i/dq`` and
-``C_ij = i (delta_ij B_i + W_i e_(ij))``. For a holonomic point ``p(q)`` Lagrange's
-equations give ``M = Re(J^H m J)`` and ``h = Re(J^H m Jdot qd)``; integrating over
-the link leaves only the modal integrals (``int rho``, ``int rho x``, ``int rho x^2``,
-``int rho phi_j``, ``int rho x phi_j``, ``int rho phi_j phi_k``) in the link Gram matrix
-``G``. Hub and payload masses are point masses (entries of ``G``); the hub, rotor and
-payload inertias turn with angles linear in ``q`` and add constant terms to ``M`` only.
+The hub, rotor and payload inertias turn with angles linear in ``q`` and add constant
+terms to ``M`` only. ``M`` is filled in its lower triangle (the entry points mirror
+it); the cost is ``O(n N^2)`` plus ``O(nodes m^2)`` per link with foreshortening.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numba
@@ -42,362 +54,682 @@ import numpy as np
 
 from flexarm._typing import FloatArray
 
-__all__ = ["KernelParams"]
+__all__ = ["KernelParams", "LinkBlock", "pack_params"]
+
+# ------------------------------------------------------------------ the layout
+# ``index`` (int64): a header, then one record per link, then the (row, col) of the
+# non-zeros of K and of D. ``real`` (float64): the arm's scalars, then one block per
+# link, then the link's nodes, then the values of K's and D's non-zeros.
+_N_LINKS, _N_Q, _FLAGS, _NNZ_K, _NNZ_D, _COO, _KVAL, _DVAL = range(8)
+_HEADER = 8
+_REC = 5  # per link: n_modes, offset in q, block start, node start, node count
+_ROTATION, _FORESHORTENING = 1, 2  # bits of index[_FLAGS]
+# per link block in ``real``: the scalars, then tip_value, tip_slope, base_slope
+# (m each), tip_gram (m, m), gram (m + 2, m + 2)
+_L, _RHO, _HUB_MASS, _HUB_INERTIA, _ROTOR_INERTIA = range(5)
+_BLOCK_SCALARS = 5
+# ``real`` starts with the payload mass and inertia and gravity
+_PAYLOAD_MASS, _PAYLOAD_INERTIA, _GRAVITY = range(3)
+_GLOBALS = 3
 
 
-class KernelParams(NamedTuple):
-    """Packed parameters of an assembled arm, as the kernels take them.
-
-    ``n`` links, ``N = n_q`` coordinates, ``mmax = max(1, max_i m_i)``; per-link modal
-    arrays are zero-padded to ``mmax``.
+class LinkBlock(NamedTuple):
+    """One link's constant data, as :func:`pack_params` takes them (Python side).
 
     Attributes
     ----------
-    lengths : ndarray, shape (n,)
-        Link lengths ``l_i`` [m].
-    linear_density : ndarray, shape (n,)
-        ``rho_i`` [kg/m].
-    hub_mass : ndarray, shape (n,)
-        ``m_hi`` [kg] (hub 1 sits on the base and has no effect).
-    hub_inertia : ndarray, shape (n,)
-        ``J_hi`` [kg m^2] on the bracket angle ``alpha_i0``.
-    rotor_inertia : ndarray, shape (n,)
-        ``J_ri`` [kg m^2] on the frame angle ``Phi_i``.
-    payload_mass, payload_inertia : float
-        ``m_p`` [kg] at ``r_{n+1}``, ``J_p`` [kg m^2] on ``alpha_p``.
-    gravity : float
-        Acceleration of gravity along -Y0 [m/s^2].
-    n_modes : ndarray of int64, shape (n,)
-        Modes kept per link ``m_i``.
-    offsets : ndarray of int64, shape (n,)
-        Index in ``q`` of ``delta_i1``.
-    tip_value, tip_slope, base_slope : ndarray, shape (n, mmax)
-        ``phi_ij(l_i)`` [-], ``phi_ij'(l_i)`` [1/m], ``phi_ij'(0)`` [1/m].
-    int_rho_phi, int_rho_x_phi : ndarray, shape (n, mmax)
-        ``int rho phi_ij dx`` [kg], ``int rho x phi_ij dx`` [kg m].
-    int_rho_phi_phi : ndarray, shape (n, mmax, mmax)
-        ``int rho phi_ij phi_ik dx`` [kg].
-    stiffness_diag, damping_diag : ndarray, shape (N,)
-        Diagonals of ``K`` [N/m] and ``D`` [N s/m]; zero on the joint rows.
+    length, linear_density : float
+        ``l_i`` [m], ``rho_i`` [kg/m].
+    hub_mass, hub_inertia, rotor_inertia : float
+        ``m_hi`` [kg] at ``r_i``; ``J_hi`` [kg m^2] on the bracket angle
+        ``alpha_i0 = Phi_i + y_i'(0)``, ``J_ri`` on the frame angle ``Phi_i``.
+    tip_value, tip_slope, base_slope : ndarray, shape (m,)
+        ``phi_ij(l_i)`` [-], ``phi_ij'(l_i)``, ``phi_ij'(0)`` [1/m].
+    tip_gram : ndarray, shape (m, m)
+        ``G_i(l_i) = int_0^l_i phi_i' phi_i'^T dx`` [1/m].
+    gram : ndarray, shape (m + 2, m + 2)
+        ``int rho u u^T dx`` [kg, kg m, kg m^2] with ``u = [1, x, phi_1..phi_m]``,
+        without the hub and payload masses (:func:`pack_params` adds them).
+    node_x, node_weight : ndarray, shape (k,)
+        Quadrature abscissae [m] and mass weights ``rho w_g`` [kg] (empty: none).
+    node_phi : ndarray, shape (k, m)
+        ``phi_ij(x_g)`` [-].
+    node_gram : ndarray, shape (k, m, m)
+        ``G_i(x_g)`` [1/m].
     """
 
-    lengths: FloatArray
-    linear_density: FloatArray
-    hub_mass: FloatArray
-    hub_inertia: FloatArray
-    rotor_inertia: FloatArray
-    payload_mass: float
-    payload_inertia: float
-    gravity: float
-    n_modes: np.ndarray
-    offsets: np.ndarray
+    length: float
+    linear_density: float
+    hub_mass: float
+    hub_inertia: float
+    rotor_inertia: float
     tip_value: FloatArray
     tip_slope: FloatArray
     base_slope: FloatArray
-    int_rho_phi: FloatArray
-    int_rho_x_phi: FloatArray
-    int_rho_phi_phi: FloatArray
-    stiffness_diag: FloatArray
-    damping_diag: FloatArray
+    tip_gram: FloatArray
+    gram: FloatArray
+    node_x: FloatArray
+    node_weight: FloatArray
+    node_phi: FloatArray
+    node_gram: FloatArray
+
+
+class KernelParams(NamedTuple):
+    """Packed parameters of an assembled arm: two flat arrays, as the kernels take them.
+
+    Built by :func:`pack_params` (the layout is this module's ``_*`` constants). Two
+    arrays instead of one per quantity: a compiled call passing them takes and
+    releases two references, not ~25. The properties below read them back (Python
+    side only).
+
+    Attributes
+    ----------
+    index : ndarray of int64
+        Sizes, flags, per-link records (modes, offset in ``q``, block and node
+        starts in ``real``) and the positions of the non-zeros of ``K`` and ``D``.
+    real : ndarray of float64
+        Payload and gravity, per-link blocks (:class:`LinkBlock`, Gram matrix with hub
+        and payload masses included), nodes, and the non-zeros of ``K`` and ``D``.
+    """
+
+    index: np.ndarray
+    real: FloatArray
+
+    # ------------------------------------------------- read back (Python side)
+    @property
+    def n_links(self) -> int:
+        """Number of links n."""
+        return int(self.index[_N_LINKS])
+
+    @property
+    def n_q(self) -> int:
+        """Number of coordinates N."""
+        return int(self.index[_N_Q])
+
+    def _record(self, i: int, k: int) -> int:
+        return int(self.index[_HEADER + _REC * i + k])
+
+    @property
+    def n_modes(self) -> np.ndarray:
+        """Modes kept per link ``m_i``, shape (n,) int64."""
+        return np.array([self._record(i, 0) for i in range(self.n_links)], np.int64)
+
+    @property
+    def offsets(self) -> np.ndarray:
+        """Index in ``q`` of ``delta_i1``, shape (n,) int64."""
+        return np.array([self._record(i, 1) for i in range(self.n_links)], np.int64)
+
+    def _scalar(self, k: int) -> FloatArray:
+        return np.array(
+            [self.real[self._record(i, 2) + k] for i in range(self.n_links)]
+        )
+
+    @property
+    def lengths(self) -> FloatArray:
+        """Link lengths ``l_i`` [m], shape (n,)."""
+        return self._scalar(_L)
+
+    @property
+    def gravity(self) -> float:
+        """Acceleration of gravity along -Y0 [m/s^2]."""
+        return float(self.real[_GRAVITY])
+
+    @property
+    def rotation(self) -> bool:
+        """``E_k = R(y_k'(l_k))`` (else MODEL.md §3's ``I + y_k'(l_k) S``)."""
+        return bool(self.index[_FLAGS] & _ROTATION)
+
+    @property
+    def foreshortening(self) -> bool:
+        """Axial foreshortening ``s_i(x)`` in the link points and joints."""
+        return bool(self.index[_FLAGS] & _FORESHORTENING)
+
+    def _matrix(self, nnz: int, coo: int, val: int) -> FloatArray:
+        N = self.n_q
+        out = np.zeros((N, N))
+        k = int(self.index[nnz])
+        rc = self.index[int(self.index[coo]) + np.arange(2 * k)].reshape(k, 2)
+        out[rc[:, 0], rc[:, 1]] = self.real[int(self.index[val]) + np.arange(k)]
+        return out
+
+    @property
+    def stiffness_matrix(self) -> FloatArray:
+        """``K`` [N/m], shape (N, N)."""
+        return self._matrix(_NNZ_K, _COO, _KVAL)
+
+    @property
+    def damping_matrix(self) -> FloatArray:
+        """``D`` [N s/m], shape (N, N)."""
+        k = int(self.index[_NNZ_K])
+        N = self.n_q
+        out = np.zeros((N, N))
+        j = int(self.index[_NNZ_D])
+        start = int(self.index[_COO]) + 2 * k
+        rc = self.index[start + np.arange(2 * j)].reshape(j, 2)
+        out[rc[:, 0], rc[:, 1]] = self.real[int(self.index[_DVAL]) + np.arange(j)]
+        return out
+
+    @property
+    def stiffness_diag(self) -> FloatArray:
+        """Diagonal of ``K`` [N/m], shape (N,); zero on the joint rows."""
+        return np.diag(self.stiffness_matrix).copy()
+
+    @property
+    def damping_diag(self) -> FloatArray:
+        """Diagonal of ``D`` [N s/m], shape (N,); zero on the joint rows."""
+        return np.diag(self.damping_matrix).copy()
+
+    def arm_scalars(self) -> tuple[float, float, float]:
+        """``(m_p [kg], J_p [kg m^2], gravity [m/s^2])``."""
+        return (
+            float(self.real[_PAYLOAD_MASS]),
+            float(self.real[_PAYLOAD_INERTIA]),
+            float(self.real[_GRAVITY]),
+        )
+
+    def link_block(self, i: int) -> tuple[float, float, float, float, float]:
+        """``(l, rho, m_h, J_h, J_r)`` of link ``i`` (0-based)."""
+        b = self._record(i, 2)
+        return tuple(float(v) for v in self.real[b : b + _BLOCK_SCALARS])  # type: ignore[return-value]
+
+
+def pack_params(
+    links: Sequence[LinkBlock],
+    payload_mass: float,
+    payload_inertia: float,
+    gravity: float,
+    stiffness: FloatArray,
+    damping: FloatArray,
+    *,
+    rotation: bool = False,
+    foreshortening: bool = False,
+) -> KernelParams:
+    """Pack an arm's data into :class:`KernelParams` (the flat layout of the kernels).
+
+    Parameters
+    ----------
+    links : sequence of LinkBlock
+        The links, base to tip; ``q = [theta_1..theta_n, delta_1, .., delta_n]``.
+    payload_mass, payload_inertia, gravity : float
+        ``m_p`` [kg] at ``r_(n+1)``, ``J_p`` [kg m^2] on ``alpha_p``, gravity along
+        -Y0 [m/s^2].
+    stiffness, damping : ndarray, shape (N, N)
+        ``K`` [N/m] and ``D`` [N s/m], any pattern (their non-zeros are kept).
+    rotation, foreshortening : bool
+        The two corrections of the consistent kinematics (both off: MODEL.md §3).
+        With ``foreshortening`` the links' nodes are used (and must be given).
+    """
+    n = len(links)
+    counts = [int(lk.tip_value.shape[0]) for lk in links]
+    N = n + sum(counts)
+    K = np.asarray(stiffness, dtype=float).reshape(N, N)
+    D = np.asarray(damping, dtype=float).reshape(N, N)
+    real: list[float] = [float(payload_mass), float(payload_inertia), float(gravity)]
+    records: list[int] = []
+    off = n
+    for i, (lk, m) in enumerate(zip(links, counts, strict=True)):
+        last = i == n - 1
+        G = np.array(lk.gram, dtype=float).reshape(m + 2, m + 2)
+        G[0, 0] += lk.hub_mass  # hub i sits at r_i: u = [1, 0, 0..]
+        tipu = np.concatenate([[1.0, lk.length], lk.tip_value])
+        if last:  # payload at r_(n+1) = p_n(l_n): u = [1, l, phi(l)]
+            G += payload_mass * np.outer(tipu, tipu)
+        block = [
+            lk.length,
+            lk.linear_density,
+            lk.hub_mass,
+            lk.hub_inertia,
+            lk.rotor_inertia,
+            *lk.tip_value,
+            *lk.tip_slope,
+            *lk.base_slope,
+            *np.asarray(lk.tip_gram, dtype=float).reshape(m * m),
+            *G.ravel(),
+        ]
+        start = len(real)
+        real.extend(float(v) for v in block)
+        node_start = len(real)
+        n_nodes = 0
+        if foreshortening:  # the link's nodes, the hub and (last link) the payload
+            xs = [0.0, *lk.node_x]
+            ws = [lk.hub_mass, *lk.node_weight]
+            k = len(lk.node_x)
+            phis = [np.zeros(m), *np.asarray(lk.node_phi).reshape(k, m)]
+            grams = [np.zeros((m, m)), *np.asarray(lk.node_gram).reshape(k, m, m)]
+            if last:
+                xs.append(lk.length)
+                ws.append(payload_mass)
+                phis.append(lk.tip_value)
+                grams.append(lk.tip_gram)
+            for x, w, ph, gr in zip(xs, ws, phis, grams, strict=True):
+                if w != 0.0:
+                    real.extend([float(x), float(w), *ph, *np.ravel(gr)])
+                    n_nodes += 1
+        records += [m, off, start, node_start, n_nodes]
+        off += m
+    coo: list[int] = []
+    vals: list[float] = []
+    for A in (K, D):
+        rows, cols = np.nonzero(A)
+        for r, c in zip(rows, cols, strict=True):
+            coo += [int(r), int(c)]
+            vals.append(float(A[r, c]))
+    flags = (_ROTATION if rotation else 0) | (_FORESHORTENING if foreshortening else 0)
+    nnz_k = int(np.count_nonzero(K))
+    head = [n, N, flags, nnz_k, len(vals) - nnz_k, 0, 0, 0]
+    head[_COO] = _HEADER + len(records)
+    head[_KVAL] = len(real)
+    head[_DVAL] = len(real) + nnz_k
+    index = np.array([*head, *records, *coo], dtype=np.int64)
+    return KernelParams(index=index, real=np.array([*real, *vals], dtype=float))
+
+
+#: Length of the workspace of :func:`_assemble` per coordinate.
+WORK = 16
 
 
 @numba.njit(cache=True, fastmath={"reassoc", "contract"})
-def _assemble(q, qd, p, M, h, g, want_h):
-    """Fill ``M`` (N, N), ``h`` (N,) and ``g`` (N,) in place (zeroed by the caller).
+def _assemble(q, qd, p, M, h, g, want_h, ws):
+    """Add ``M`` (N, N; lower triangle only), ``h`` (N,), ``g`` (N,) in place.
 
-    Link i moves only with its "active" coordinates ``theta_1..theta_i`` and
-    ``delta_k`` (k <= i). With ``u = [1, x, phi_1..phi_m]`` its Jacobian is
-    ``J(x) = A + (x + i y(x)) B + i W sum_j phi_j(x) e_j`` (``e_j`` the unit row of
-    ``delta_ij``), so ``int rho J^H J`` needs only the scalars ``m0 = G_00``,
-    ``c1 = int rho (x + i y)``, ``c2 = int rho |x + i y|^2`` for the dense part and
-    the Gram matrix ``G`` for the rows and columns of ``delta_i``.
+    The caller zeroes them and the workspace ``ws`` (``WORK N``,); ``h`` only if
+    ``want_h``. Per link, the integrals of the module docstring: closed forms of the
+    link's Gram block without foreshortening, node sums with it. The per-column
+    complex quantities are kept as real and imaginary rows (``*r``, ``*i``), so that
+    the inner loops over columns vectorise; nothing is allocated.
     """
-    n = p.lengths.shape[0]
-    N = q.shape[0]
-    mmax = p.tip_value.shape[1]
-    R = mmax + 2
-    # one workspace allocation, sliced into views
-    buf = np.zeros(12 * N + R * R)
-    work = buf[: 12 * N].reshape((12, N))
-    G = buf[12 * N :].reshape((R, R))
-    Ar = work[0]  # dr_i/dq (real, imaginary parts)
-    Ai = work[1]
-    dWr = work[2]  # (dW_i/dq) / W_i
-    dWi = work[3]
-    Br = work[4]  # dW_i/dq
-    Bi = work[5]
-    gphi = work[6]  # dPhi_i/dq
-    Pr = work[7]  # m0 A + c1 B, conj(c1) A + c2 B on the dense columns
-    Pi = work[8]
-    Qr = work[9]
-    Qi = work[10]
-    Hc = work[11]  # dPhi_i/dq on the dense columns
-    ar = 0.0  # bias acceleration of r_i (qdd = 0)
-    ai = 0.0
+    idx = p.index
+    rv = p.real
+    n = idx[_N_LINKS]
+    N = idx[_N_Q]
+    rot = (idx[_FLAGS] & _ROTATION) != 0
+    fs = (idx[_FLAGS] & _FORESHORTENING) != 0
+    w_ = ws[: WORK * N].reshape((WORK, N))
+    Ar, Ai = w_[0], w_[1]  # A = dr_i/dq
+    Lr, Li = w_[2], w_[3]  # L = (dW_i/dq) / W_i
+    Br, Bi = w_[4], w_[5]  # B = dW_i/dq
+    Pr, Pi = w_[6], w_[7]  # dense columns: m0 A + c1 B; at delta_i: f_j = int dz_j
+    Qr, Qi = w_[8], w_[9]  # dense: conj(c1) A + c2 B; at delta_i: int conj(z) dz_j
+    Zr, Zi = w_[10], w_[11]  # at delta_i: int conj(dz_j) zeta
+    Dr, Di = w_[12], w_[13]  # at delta_i: dz_j(l_i)
+    gphi = w_[14]  # dPhi_i/dq
+    gv = w_[15]  # at delta_i: (G_i(x) delta_i)_j at a node
+    ar = 0j  # bias acceleration of r_i (qdd = 0)
     theta_sum = 0.0
     prod_e = 1.0 + 0j
     om = 0j  # Wdot_i / W_i
-    extra = 0j  # sum_k edot_k^2 / (1 + i e_k)^2
-    cwork = np.zeros(R + mmax, np.complex128)
-    z = cwork[:R]
-    gam = cwork[R:]
-    grav = p.gravity
+    extra = 0j  # d(om)/dt at qdd = 0 beyond om^2 (small-slope E only)
+    grav = rv[_GRAVITY]
     for i in range(n):
-        m = p.n_modes[i]
-        off = p.offsets[i]
+        rec = _HEADER + _REC * i
+        m = idx[rec]
+        off = idx[rec + 1]
+        blk = idx[rec + 2]
+        tv = blk + _BLOCK_SCALARS  # tip_value (m), then tip_slope, base_slope
+        ts = tv + m
+        bs = ts + m
+        tg = bs + m  # tip_gram (m, m)
+        gb = tg + m * m  # Gram block (m + 2, m + 2)
         r = m + 2
-        # active columns, sorted: theta_1..theta_i, delta_1..delta_(i-1) ("dense",
-        # where A and B live), then delta_i; active index a -> column act(a)
-        n_act = i + 1 + off + m - n
-        n_dense = n_act - m
-        shift = n - i - 1
         theta_sum += q[i]
-        dWi[i] += 1.0
+        Li[i] += 1.0
         om += 1j * qd[i]
         gphi[i] += 1.0
         W = complex(np.cos(theta_sum), np.sin(theta_sum)) * prod_e
-        Wd = W * om
-        b = W * (om * om + extra)
         wr, wi = W.real, W.imag
+        w2 = wr * wr + wi * wi
+        b = W * (om * om + extra)
+        om2 = 2.0 * om
+        # dense columns of link i (where A and B live): theta_1..theta_i, then
+        # delta_1..delta_(i-1): the runs [0, i] and [n, off); delta_i: [off, off + m)
+        n_dense = off - n + i + 1
+        shift = n - i - 1
         for a in range(n_dense):
             c = a if a <= i else a + shift
-            Br[c] = wr * dWr[c] - wi * dWi[c]
-            Bi[c] = wr * dWi[c] + wi * dWr[c]
-        # link Gram matrix: int rho u u^T dx + point masses (hub i at r_i, payload)
-        rho = p.linear_density[i]
-        L = p.lengths[i]
-        G[0, 0] = rho * L + p.hub_mass[i]
-        G[0, 1] = 0.5 * rho * L * L
-        G[1, 0] = G[0, 1]
-        G[1, 1] = rho * L**3 / 3.0
+            Br[c] = wr * Lr[c] - wi * Li[c]
+            Bi[c] = wr * Li[c] + wi * Lr[c]
+        # tip of the link: z(l), dz_j(l), zeta(l) = 2 om zdot(l) + zddot(l)
+        L = rv[blk + _L]
+        yl = 0.0
+        ydl = 0.0
+        sl = 0.0
+        sdl = 0.0
+        sddl = 0.0
         for j in range(m):
-            G[0, 2 + j] = p.int_rho_phi[i, j]
-            G[2 + j, 0] = G[0, 2 + j]
-            G[1, 2 + j] = p.int_rho_x_phi[i, j]
-            G[2 + j, 1] = G[1, 2 + j]
-            for k in range(m):
-                G[2 + j, 2 + k] = p.int_rho_phi_phi[i, j, k]
-        if i == n - 1 and p.payload_mass != 0.0:
-            mp = p.payload_mass  # at r_{n+1} = p_n(l_n): u = [1, l, phi_j(l)]
-            for s in range(r):
-                vs = 1.0 if s == 0 else (L if s == 1 else p.tip_value[i, s - 2])
-                for t in range(r):
-                    vt = 1.0 if t == 0 else (L if t == 1 else p.tip_value[i, t - 2])
-                    G[s, t] += mp * vs * vt
-        # beta = [0, 1, i delta_1..i delta_m]: coefficient of B in u-weighted rows
-        m0 = G[0, 0]
-        c1 = G[0, 1] + 0j
-        for j in range(m):
-            c1 += 1j * G[0, 2 + j] * q[off + j]
-        c2 = G[1, 1]  # the beta_1 x beta_(2+j) terms cancel
-        for j in range(m):
-            dj = q[off + j]
-            for k in range(m):
-                c2 += dj * G[2 + j, 2 + k] * q[off + k]
-        for j in range(m):
-            acc = G[1, 2 + j] + 0j
-            for k in range(m):
-                acc -= 1j * q[off + k] * G[2 + k, 2 + j]
-            gam[j] = acc  # sum_s conj(beta_s) G_(s, 2+j)
-        # dense part:
+            gj = 0.0
+            gdj = 0.0
+            if fs:
+                for k in range(m):
+                    gj += rv[tg + j * m + k] * q[off + k]
+                    gdj += rv[tg + j * m + k] * qd[off + k]
+            yl += rv[tv + j] * q[off + j]
+            ydl += rv[tv + j] * qd[off + j]
+            sl += q[off + j] * gj
+            sdl += qd[off + j] * gj
+            sddl += qd[off + j] * gdj
+            Dr[off + j] = -gj
+            Di[off + j] = rv[tv + j]
+        zl = complex(L - 0.5 * sl, yl)
+        zetal = om2 * complex(-sdl, ydl) - sddl
+        if not fs:  # z = x + i y, linear in delta: closed forms of the Gram block
+            m0 = rv[gb]
+            c1 = complex(rv[gb + 1], 0.0)
+            c2 = rv[gb + r + 1]
+            Z0 = 0j
+            Z1 = 0j
+            for j in range(m):
+                dj = q[off + j]
+                ddj = qd[off + j]
+                g0j = rv[gb + 2 + j]
+                g1j = rv[gb + r + 2 + j]
+                row = gb + (2 + j) * r + 2
+                phd = 0.0  # (Phi delta)_j
+                phdd = 0.0  # (Phi delta_dot)_j
+                for k in range(m):
+                    phd += rv[row + k] * q[off + k]
+                    phdd += rv[row + k] * qd[off + k]
+                for k in range(j + 1):  # row j of the lower triangle
+                    M[off + j, off + k] += w2 * rv[row + k]
+                c1 += 1j * g0j * dj
+                c2 += dj * phd
+                Pr[off + j] = 0.0
+                Pi[off + j] = g0j
+                Qr[off + j] = phd
+                Qi[off + j] = g1j
+                Z0 += om2 * complex(0.0, g0j * ddj)
+                Z1 += om2 * complex(dj * phdd, g1j * ddj)
+                zj = om2 * phdd
+                Zr[off + j] = zj.real
+                Zi[off + j] = zj.imag
+        else:  # node sums over the link (its hub and payload are nodes too)
+            m0 = 0.0
+            c1 = 0j
+            c2 = 0.0
+            Z0 = 0j
+            Z1 = 0j
+            for j in range(m):
+                Pr[off + j] = 0.0
+                Pi[off + j] = 0.0
+                Qr[off + j] = 0.0
+                Qi[off + j] = 0.0
+                Zr[off + j] = 0.0
+                Zi[off + j] = 0.0
+            stride = 2 + m + m * m
+            for gi in range(idx[rec + 4]):
+                nd = idx[rec + 3] + gi * stride
+                ph0 = nd + 2
+                gr0 = ph0 + m
+                w = rv[nd + 1]
+                y = 0.0
+                yd = 0.0
+                s = 0.0
+                sd = 0.0
+                sdd = 0.0
+                for j in range(m):
+                    gj = 0.0
+                    gdj = 0.0
+                    for k in range(m):
+                        gjk = rv[gr0 + j * m + k]
+                        gj += gjk * q[off + k]
+                        gdj += gjk * qd[off + k]
+                    gv[off + j] = gj
+                    ph = rv[ph0 + j]
+                    y += ph * q[off + j]
+                    yd += ph * qd[off + j]
+                    s += q[off + j] * gj
+                    sd += qd[off + j] * gj
+                    sdd += qd[off + j] * gdj
+                zr = rv[nd] - 0.5 * s
+                wz = w * complex(zr, -y)  # w conj(z)
+                m0 += w
+                c1 += w * complex(zr, y)
+                c2 += w * (zr * zr + y * y)
+                zeta = om2 * complex(-sd, yd) - sdd
+                if want_h:
+                    Z0 += w * zeta
+                    Z1 += wz * zeta
+                ww = w2 * w
+                for j in range(m):
+                    ph = rv[ph0 + j]
+                    gj = gv[off + j]
+                    dzj = complex(-gj, ph)
+                    fj = w * dzj
+                    gamj = wz * dzj
+                    Pr[off + j] += fj.real
+                    Pi[off + j] += fj.imag
+                    Qr[off + j] += gamj.real
+                    Qi[off + j] += gamj.imag
+                    if want_h:
+                        zj = fj.conjugate() * zeta
+                        Zr[off + j] += zj.real
+                        Zi[off + j] += zj.imag
+                    for k in range(j + 1):  # w2 int Re(conj(dz_j) dz_k)
+                        M[off + j, off + k] += ww * (
+                            ph * rv[ph0 + k] + gj * gv[off + k]
+                        )
+        # dense block:
         # Re(conj(A_a) (m0 A_b + c1 B_b) + conj(B_a) (conj(c1) A_b + c2 B_b))
-        jh = p.hub_inertia[i]
-        jr = p.rotor_inertia[i]
+        jh = rv[blk + _HUB_INERTIA]
+        jr = rv[blk + _ROTOR_INERTIA]
+        c1r, c1i = c1.real, c1.imag
+        for a in range(n_dense):
+            c = a if a <= i else a + shift
+            Pr[c] = m0 * Ar[c] + c1r * Br[c] - c1i * Bi[c]
+            Pi[c] = m0 * Ai[c] + c1r * Bi[c] + c1i * Br[c]
+            Qr[c] = c1r * Ar[c] + c1i * Ai[c] + c2 * Br[c]
+            Qi[c] = c1r * Ai[c] - c1i * Ar[c] + c2 * Bi[c]
+        # row cb of the lower triangle, columns ca <= cb (both dense)
         for a in range(n_dense):
             cb = a if a <= i else a + shift
-            Pr[a] = m0 * Ar[cb] + c1.real * Br[cb] - c1.imag * Bi[cb]
-            Pi[a] = m0 * Ai[cb] + c1.real * Bi[cb] + c1.imag * Br[cb]
-            Qr[a] = c1.real * Ar[cb] + c1.imag * Ai[cb] + c2 * Br[cb]
-            Qi[a] = c1.real * Ai[cb] - c1.imag * Ar[cb] + c2 * Bi[cb]
-            # hub inertia on alpha_i0 = Phi_i + y_i'(0), rotor inertia on Phi_i; on
-            # the dense columns d(alpha_i0)/dq = dPhi_i/dq
-            Hc[a] = gphi[cb]
-        # the two contiguous runs of dense columns: [0, i] and [n, off)
-        for a in range(n_dense):
-            ca = a if a <= i else a + shift
-            xr, xi, zr, zi = Ar[ca], Ai[ca], Br[ca], Bi[ca]
-            gr = (jh + jr) * Hc[a]
-            for bb in range(a, i + 1):
-                M[ca, bb] += (
-                    xr * Pr[bb] + xi * Pi[bb] + zr * Qr[bb] + zi * Qi[bb] + gr * Hc[bb]
-                )
-            for bb in range(max(a, i + 1), n_dense):
-                M[ca, bb + shift] += (
-                    xr * Pr[bb] + xi * Pi[bb] + zr * Qr[bb] + zi * Qi[bb] + gr * Hc[bb]
-                )
-        if jh != 0.0:  # alpha_i0 also turns with delta_i through phi_ij'(0)
+            xr, xi, yr, yi = Pr[cb], Pi[cb], Qr[cb], Qi[cb]
+            gr = (jh + jr) * gphi[cb]
+            Mrow = M[cb]
+            for ca in range(min(cb, i) + 1):
+                Mrow[ca] += (
+                    Ar[ca] * xr + Ai[ca] * xi + Br[ca] * yr + Bi[ca] * yi
+                    + gphi[ca] * gr
+                )  # fmt: skip
+            for ca in range(n, cb + 1):
+                Mrow[ca] += (
+                    Ar[ca] * xr + Ai[ca] * xi + Br[ca] * yr + Bi[ca] * yi
+                    + gphi[ca] * gr
+                )  # fmt: skip
+        if jh != 0.0:  # alpha_i0 = Phi_i + y_i'(0) also turns with delta_i
             for j in range(m):
-                bj = jh * p.base_slope[i, j]
-                for a in range(n_dense):
-                    M[(a if a <= i else a + shift), off + j] += bj * Hc[a]
-                for k in range(j, m):
-                    M[off + j, off + k] += bj * p.base_slope[i, k]
-        # cross terms with delta_i:
-        # Y[a, d_j] = conj(A_a) iW G_(0,2+j) + conj(B_a) iW gam_j
-        iW = 1j * W
+                bj = jh * rv[bs + j]
+                Mrow = M[off + j]
+                for ca in range(i + 1):
+                    Mrow[ca] += bj * gphi[ca]
+                for ca in range(n, off):
+                    Mrow[ca] += bj * gphi[ca]
+                for k in range(j + 1):
+                    Mrow[off + k] += bj * rv[bs + k]
+        # cross block Re(conj(A_a) W f_j + conj(B_a) W gam_j)
         for j in range(m):
             cj = off + j
-            f0 = iW * G[0, 2 + j]
-            f1 = iW * gam[j]
-            for a in range(n_dense):
-                ca = a if a <= i else a + shift
-                val = (
-                    Ar[ca] * f0.real
-                    + Ai[ca] * f0.imag
-                    + Br[ca] * f1.real
-                    + Bi[ca] * f1.imag
-                )
-                M[ca, cj] += val  # ca < cj: earlier coordinates come first in q
-            w2 = wr * wr + wi * wi
-            for k in range(j, m):
-                M[cj, off + k] += w2 * G[2 + j, 2 + k]
+            f0 = W * complex(Pr[cj], Pi[cj])
+            f1 = W * complex(Qr[cj], Qi[cj])
+            f0r, f0i, f1r, f1i = f0.real, f0.imag, f1.real, f1.imag
+            Mrow = M[cj]
+            for ca in range(i + 1):
+                Mrow[ca] += Ar[ca] * f0r + Ai[ca] * f0i + Br[ca] * f1r + Bi[ca] * f1i
+            for ca in range(n, off):
+                Mrow[ca] += Ar[ca] * f0r + Ai[ca] * f0i + Br[ca] * f1r + Bi[ca] * f1i
         if want_h:
-            z[0] = ar + 1j * ai
-            z[1] = b
-            for j in range(m):
-                z[2 + j] = 1j * (2.0 * qd[off + j] * Wd + q[off + j] * b)
-            gz0 = 0j
-            gzb = 0j
-            for t in range(r):
-                gz0 += G[0, t] * z[t]
-                gzb += G[1, t] * z[t]
-            for j in range(m):
-                gzj = 0j
-                for t in range(r):
-                    gzj += G[2 + j, t] * z[t]
-                gzb -= 1j * q[off + j] * gzj
-                val = iW.real * gzj.real + iW.imag * gzj.imag
-                h[off + j] += val
+            ia0 = m0 * ar + b * c1 + W * Z0  # int a
+            ia1 = c1.conjugate() * ar + b * c2 + W * Z1  # int conj(z) a
+            i0r, i0i, i1r, i1i = ia0.real, ia0.imag, ia1.real, ia1.imag
             for a in range(n_dense):
                 ca = a if a <= i else a + shift
-                h[ca] += Ar[ca] * gz0.real + Ai[ca] * gz0.imag
-                h[ca] += Br[ca] * gzb.real + Bi[ca] * gzb.imag
+                h[ca] += Ar[ca] * i0r + Ai[ca] * i0i + Br[ca] * i1r + Bi[ca] * i1i
+            Wc = W.conjugate()
+            for j in range(m):
+                cj = off + j
+                iaj = (
+                    complex(Pr[cj], -Pi[cj]) * ar
+                    + b * complex(Qr[cj], -Qi[cj])
+                    + W * complex(Zr[cj], Zi[cj])
+                )
+                h[cj] += (Wc * iaj).real
         if grav != 0.0:
             for a in range(n_dense):
                 ca = a if a <= i else a + shift
-                g[ca] += grav * (m0 * Ai[ca] + c1.real * Bi[ca] + c1.imag * Br[ca])
+                g[ca] += grav * Pi[ca]
             for j in range(m):
-                g[off + j] += grav * G[0, 2 + j] * wr
-        # frame of link i+1: r_{i+1} = J_i(l_i), E_i = 1 + i e_i
-        yl = 0.0
-        for j in range(m):
-            yl += p.tip_value[i, j] * q[off + j]
+                g[off + j] += grav * (wr * Pi[off + j] + wi * Pr[off + j])
+        # frame of link i+1: r_(i+1) = p_i(l_i)
+        zlr, zli = zl.real, zl.imag
         for a in range(n_dense):
             ca = a if a <= i else a + shift
-            Ar[ca] += L * Br[ca] - yl * Bi[ca]
-            Ai[ca] += L * Bi[ca] + yl * Br[ca]
+            Ar[ca] += zlr * Br[ca] - zli * Bi[ca]
+            Ai[ca] += zlr * Bi[ca] + zli * Br[ca]
         for j in range(m):
-            Ar[off + j] = -wi * p.tip_value[i, j]
-            Ai[off + j] = wr * p.tip_value[i, j]
+            Ar[off + j] = wr * Dr[off + j] - wi * Di[off + j]
+            Ai[off + j] = wr * Di[off + j] + wi * Dr[off + j]
         if want_h:
-            acc3 = z[0] + L * z[1]
-            for j in range(m):
-                acc3 += p.tip_value[i, j] * z[2 + j]
-            ar = acc3.real
-            ai = acc3.imag
+            ar = ar + b * zl + W * zetal
         e = 0.0
         ed = 0.0
         for j in range(m):
-            e += p.tip_slope[i, j] * q[off + j]
-            ed += p.tip_slope[i, j] * qd[off + j]
-        E = 1.0 + 1j * e
-        inv_e = (1.0 - 1j * e) / (1.0 + e * e)  # 1 / E without a complex division
-        ie = 1j * inv_e
+            e += rv[ts + j] * q[off + j]
+            ed += rv[ts + j] * qd[off + j]
+        if rot:
+            E = complex(np.cos(e), np.sin(e))
+            for j in range(m):
+                Li[off + j] += rv[ts + j]
+            om += 1j * ed
+        else:
+            E = complex(1.0, e)
+            inv_e = complex(1.0, -e) / (1.0 + e * e)  # 1 / E
+            ie = 1j * inv_e
+            for j in range(m):
+                Lr[off + j] += rv[ts + j] * ie.real
+                Li[off + j] += rv[ts + j] * ie.imag
+            om += ed * ie
+            extra += ed * ed * inv_e * inv_e
         for j in range(m):
-            dWr[off + j] += p.tip_slope[i, j] * ie.real
-            dWi[off + j] += p.tip_slope[i, j] * ie.imag
-            gphi[off + j] += p.tip_slope[i, j]
-        om += ed * ie
-        extra += ed * ed * inv_e * inv_e
+            gphi[off + j] += rv[ts + j]
         prod_e *= E
     # payload inertia on alpha_p = Phi_n + y_n'(l_n) (gphi now includes e_n)
-    jp = p.payload_inertia
+    jp = rv[_PAYLOAD_INERTIA]
     if jp != 0.0:
-        for c1_ in range(N):
-            for c2_ in range(c1_, N):
-                M[c1_, c2_] += jp * gphi[c1_] * gphi[c2_]
-    for c1_ in range(N):
-        for c2_ in range(c1_ + 1, N):
-            M[c2_, c1_] = M[c1_, c2_]
+        for a in range(N):
+            ga = jp * gphi[a]
+            for bb in range(a + 1):
+                M[a, bb] += ga * gphi[bb]
+
+
+@numba.njit(cache=True)
+def _mirror(M):
+    """Copy the lower triangle of ``M`` (N, N) into the upper one, in place."""
+    N = M.shape[0]
+    for a in range(N):
+        for bb in range(a + 1, N):
+            M[a, bb] = M[bb, a]
 
 
 @numba.njit(cache=True, fastmath={"reassoc", "contract"})
-def _cholesky_solve(A, b):
-    """Solve ``A x = b`` for symmetric positive definite ``A``; both overwritten."""
-    n = A.shape[0]
-    for j in range(n):
-        s = A[j, j]
-        for k in range(j):
-            s -= A[j, k] * A[j, k]
-        if s <= 0.0:
-            return np.full(n, np.nan)
-        d = np.sqrt(s)
-        A[j, j] = d
-        for i in range(j + 1, n):
-            s = A[i, j]
-            for k in range(j):
-                s -= A[i, k] * A[j, k]
-            A[i, j] = s / d
-    x = b  # overwritten
-    for i in range(n):
-        s = x[i]
-        for k in range(i):
-            s -= A[i, k] * x[k]
-        x[i] = s / A[i, i]
-    for i in range(n - 1, -1, -1):
-        s = x[i]
-        for k in range(i + 1, n):
-            s -= A[k, i] * x[k]
-        x[i] = s / A[i, i]
-    return x
+def _applied_forces_into(q, qd, u, h, g, p, rhs):
+    """``rhs = Q u - h - D qd - K q - g`` (N,): the right side of ``M qdd = ...``.
+
+    ``u`` (n,) acts on the joint angles, the first ``n`` coordinates (shorter: on the
+    first ``len(u)``); ``K`` and ``D`` are any matrices (their non-zeros in ``p``).
+    """
+    idx = p.index
+    rv = p.real
+    N = q.shape[0]
+    for k in range(N):
+        rhs[k] = -h[k] - g[k]
+    for k in range(u.shape[0]):
+        rhs[k] += u[k]
+    nk = idx[_NNZ_K]
+    coo = idx[_COO]
+    kv = idx[_KVAL]
+    for e in range(nk):
+        rhs[idx[coo + 2 * e]] -= rv[kv + e] * q[idx[coo + 2 * e + 1]]
+    coo += 2 * nk
+    dv = idx[_DVAL]
+    for e in range(idx[_NNZ_D]):
+        rhs[idx[coo + 2 * e]] -= rv[dv + e] * qd[idx[coo + 2 * e + 1]]
 
 
 @numba.njit(cache=True)
 def _applied_forces(q, qd, u, h, g, params):
-    """``Q u - h - D qd - K q - g`` (N,): the right side of ``M qdd = ...``.
-
-    ``u`` (n,) acts on the joint angles, the first ``n`` coordinates; ``params``
-    is any kernel parameter tuple with ``damping_diag`` and ``stiffness_diag``.
-    """
-    N = q.shape[0]
-    rhs = np.empty(N)
-    for k in range(N):
-        rhs[k] = -h[k] - g[k] - params.damping_diag[k] * qd[k]
-        rhs[k] -= params.stiffness_diag[k] * q[k]
-    for k in range(u.shape[0]):
-        rhs[k] += u[k]
+    """:func:`_applied_forces_into`, into a new array (N,)."""
+    rhs = np.empty(q.shape[0])
+    _applied_forces_into(q, qd, u, h, g, params, rhs)
     return rhs
+
+
+@numba.njit(cache=True, fastmath={"reassoc", "contract"})
+def _solve_free_into(M, b, free, out):
+    """``out = qdd`` with ``M_ff qdd_f = b_f`` and ``qdd = 0`` on held coordinates.
+
+    Held coordinates (``free[k]`` False) are constraints: their rows and columns
+    leave the system. Only the lower triangle of ``M`` (N, N, C-contiguous) is read.
+    The free rows and columns are gathered in place into the leading ``nf x nf``
+    block of ``M``'s buffer and factorised there, ``M_ff = L L^T`` (Cholesky by dot
+    products along rows, the reciprocal of ``L_jj`` kept on the diagonal); ``M`` and
+    ``b`` are overwritten, nothing is allocated. All NaN if ``M_ff`` is not positive
+    definite.
+    """
+    N = b.shape[0]
+    F = M.reshape(N * N)
+    nf = 0
+    for k in range(N):
+        if free[k]:
+            b[nf] = b[k]
+            nf += 1
+    if nf < N:
+        # entry (s, t), t <= s, goes to s nf + t <= r N + c, its source; sources are
+        # read in increasing order, so none is overwritten before it is read
+        s = 0
+        for r in range(N):
+            if free[r]:
+                t = 0
+                for c in range(r + 1):
+                    if free[c]:
+                        F[s * nf + t] = F[r * N + c]
+                        t += 1
+                s += 1
+    A = F[: nf * nf].reshape((nf, nf))  # 2-D: indices numba knows are >= 0
+    for j in range(nf):
+        d = A[j, j]
+        for k in range(j):
+            d -= A[j, k] * A[j, k]
+        if not d > 0.0:
+            for k in range(N):
+                out[k] = np.nan
+            return
+        inv = 1.0 / np.sqrt(d)
+        A[j, j] = inv
+        for i in range(j + 1, nf):
+            v = A[i, j]
+            for k in range(j):
+                v -= A[i, k] * A[j, k]
+            A[i, j] = v * inv
+    for i in range(nf):  # L y = b
+        v = b[i]
+        for k in range(i):
+            v -= A[i, k] * b[k]
+        b[i] = v * A[i, i]
+    for i in range(nf - 1, -1, -1):  # L^T x = y, by columns of L^T (rows of L)
+        x = b[i] * A[i, i]
+        b[i] = x
+        for k in range(i):
+            b[k] -= A[i, k] * x
+    s = nf - 1
+    for k in range(N - 1, -1, -1):
+        if free[k]:
+            out[k] = b[s]
+            s -= 1
+        else:
+            out[k] = 0.0
 
 
 @numba.njit(cache=True)
 def _solve_free(M, rhs, free):
-    """``qdd`` with ``M_ff qdd_f = rhs_f`` and ``qdd = 0`` on held coordinates.
-
-    Held coordinates (``free[k]`` False) are constraints: their rows and columns
-    leave the system. ``M`` and ``rhs`` are overwritten. All NaN if ``M_ff`` is not
-    positive definite.
-    """
-    N = rhs.shape[0]
-    nf = 0
-    for k in range(N):
-        if free[k]:
-            nf += 1
-    if nf == N:
-        return _cholesky_solve(M, rhs)
-    idx = np.empty(nf, np.int64)
-    c = 0
-    for k in range(N):
-        if free[k]:
-            idx[c] = k
-            c += 1
-    Mf = np.empty((nf, nf))
-    bf = np.empty(nf)
-    for s in range(nf):
-        bf[s] = rhs[idx[s]]
-        for t in range(nf):
-            Mf[s, t] = M[idx[s], idx[t]]
-    xf = _cholesky_solve(Mf, bf)
-    qdd = np.zeros(N)
-    for s in range(nf):
-        qdd[idx[s]] = xf[s]
-    return qdd
+    """:func:`_solve_free_into`, into a new array (N,); ``M``, ``rhs`` overwritten."""
+    out = np.empty(rhs.shape[0])
+    _solve_free_into(M, rhs, free, out)
+    return out

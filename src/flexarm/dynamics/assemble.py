@@ -10,8 +10,8 @@ import numpy as np
 
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm.description.arm import ArmDescription
-from flexarm.dynamics._consistent import ConsistentParams, consistent_params
-from flexarm.dynamics._kernels import KernelParams
+from flexarm.dynamics._consistent import consistent_params
+from flexarm.dynamics._kernels import KernelParams, LinkBlock, pack_params
 from flexarm.dynamics.kinematics import kinematics_flags
 from flexarm.dynamics.model import ArmModel
 from flexarm.exceptions import ModelError, ParameterError
@@ -150,43 +150,46 @@ def _check_modes(
 def _pack(
     arm: ArmDescription,
     modes: tuple[LinkModes, ...],
-    k_diag: FloatArray,
-    d_diag: FloatArray,
+    K: FloatArray,
+    D: FloatArray,
 ) -> KernelParams:
-    n = arm.n_links
-    counts = np.array([lm.n_modes for lm in modes], dtype=np.int64)
-    mmax = max(1, int(counts.max()))
-    offsets = (n + np.concatenate([[0], np.cumsum(counts)[:-1]])).astype(np.int64)
-
-    def padded(attr: str) -> FloatArray:
-        out = np.zeros((n, mmax))
-        for i, lm in enumerate(modes):
-            out[i, : lm.n_modes] = getattr(lm, attr)
-        return out
-
-    ipp = np.zeros((n, mmax, mmax))
-    for i, lm in enumerate(modes):
-        ipp[i, : lm.n_modes, : lm.n_modes] = lm.int_rho_phi_phi
-    n_q = n + int(counts.sum())
-    return KernelParams(
-        lengths=np.array([lm.length for lm in modes]),
-        linear_density=np.array([lm.linear_density for lm in modes]),
-        hub_mass=np.array([j.hub_mass for j in arm.joints]),
-        hub_inertia=np.array([j.hub_inertia for j in arm.joints]),
-        rotor_inertia=np.array([j.rotor_inertia for j in arm.joints]),
-        payload_mass=float(arm.payload.mass),
-        payload_inertia=float(arm.payload.inertia),
-        gravity=float(arm.gravity),
-        n_modes=counts,
-        offsets=offsets,
-        tip_value=padded("tip_value"),
-        tip_slope=padded("tip_slope"),
-        base_slope=padded("base_slope"),
-        int_rho_phi=padded("int_rho_phi"),
-        int_rho_x_phi=padded("int_rho_x_phi"),
-        int_rho_phi_phi=ipp,
-        stiffness_diag=np.concatenate([np.zeros(n), k_diag])[:n_q].copy(),
-        damping_diag=np.concatenate([np.zeros(n), d_diag])[:n_q].copy(),
+    """The small-slope kernel parameters: Gram blocks from the modal integrals."""
+    blocks = []
+    for lm, joint in zip(modes, arm.joints, strict=True):
+        m = lm.n_modes
+        rho, L = lm.linear_density, lm.length
+        gram = np.zeros((m + 2, m + 2))  # int rho u u^T, u = [1, x, phi_1..phi_m]
+        gram[0, 0] = rho * L
+        gram[0, 1] = gram[1, 0] = 0.5 * rho * L * L
+        gram[1, 1] = rho * L**3 / 3.0
+        gram[0, 2:] = gram[2:, 0] = lm.int_rho_phi
+        gram[1, 2:] = gram[2:, 1] = lm.int_rho_x_phi
+        gram[2:, 2:] = lm.int_rho_phi_phi
+        blocks.append(
+            LinkBlock(
+                length=L,
+                linear_density=rho,
+                hub_mass=joint.hub_mass,
+                hub_inertia=joint.hub_inertia,
+                rotor_inertia=joint.rotor_inertia,
+                tip_value=lm.tip_value,
+                tip_slope=lm.tip_slope,
+                base_slope=lm.base_slope,
+                tip_gram=np.zeros((m, m)),  # no foreshortening
+                gram=gram,
+                node_x=np.zeros(0),
+                node_weight=np.zeros(0),
+                node_phi=np.zeros((0, m)),
+                node_gram=np.zeros((0, m, m)),
+            )
+        )
+    return pack_params(
+        blocks,
+        float(arm.payload.mass),
+        float(arm.payload.inertia),
+        float(arm.gravity),
+        K,
+        D,
     )
 
 
@@ -273,8 +276,8 @@ def assemble_model(
     K = np.diag(np.concatenate([np.zeros(n), k_diag]))
     D = np.diag(np.concatenate([np.zeros(n), d_diag]))
     label = kind if kind != "modal" else f"modal:{zeta:g}"
-    base = _pack(arm, link_modes, k_diag, d_diag)
-    params: KernelParams | ConsistentParams = base
+    base = _pack(arm, link_modes, K, D)
+    params = base
     if kinematics != "small-slope":
         params = consistent_params(
             base, link_modes, rotation=rotation, foreshortening=foreshortening

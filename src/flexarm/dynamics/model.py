@@ -13,7 +13,7 @@ import numpy as np
 
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm.description.arm import ArmDescription
-from flexarm.dynamics import _consistent, _entry, _kernels, energy, kinematics
+from flexarm.dynamics import _entry, _kernels, energy, kinematics
 from flexarm.exceptions import ModelError, ParameterError
 from flexarm.modal.shapes import LinkModes
 
@@ -61,8 +61,8 @@ class ArmModel:
         ``D`` [N s/m]: diagonal, zero on the joint rows.
     damping : str
         The damping rule used (``"paper"``, ``"none"`` or ``"modal:ZETA"``).
-    kernel_params : KernelParams or ConsistentParams
-        Packed parameters for :attr:`kernels`.
+    kernel_params : KernelParams
+        Packed parameters for :attr:`kernels` (the kinematics' flags included).
     kinematics : str
         ``"small-slope"`` (MODEL.md §3, the default), ``"consistent"`` (second order
         in the slopes: ``E_k = R(y_k'(l_k))`` and axial foreshortening), or one
@@ -73,8 +73,7 @@ class ArmModel:
         modes passed in, ``"hub"`` if any carries a ``base_inertia``.
     kernels : module
         The kernel entry points (read-only): :mod:`flexarm.dynamics._entry` for
-        every kinematics; the type of :attr:`kernel_params` picks the assembler
-        when numba compiles them, e.g.
+        every kinematics (the flags of :attr:`kernel_params` select it), e.g.
         ``model.kernels.forward_dynamics(q, qd, u, free, model.kernel_params)``.
 
     Examples
@@ -97,20 +96,20 @@ class ArmModel:
     stiffness_matrix: FloatArray
     damping_matrix: FloatArray
     damping: str
-    kernel_params: _kernels.KernelParams | _consistent.ConsistentParams
+    kernel_params: _kernels.KernelParams
     kinematics: str = "small-slope"
     basis: str = "paper"
 
     def __post_init__(self) -> None:
-        kinematics.kinematics_flags(self.kinematics)  # ParameterError if unknown
-        want = (
-            _kernels.KernelParams
-            if self.kinematics == "small-slope"
-            else _consistent.ConsistentParams
-        )
-        if type(self.kernel_params) is not want:
+        # ParameterError if unknown
+        rotation, foreshortening = kinematics.kinematics_flags(self.kinematics)
+        p = self.kernel_params
+        if not (
+            isinstance(p, _kernels.KernelParams)
+            and (p.rotation, p.foreshortening) == (rotation, foreshortening)
+        ):
             raise ModelError(
-                f"`kernel_params` must be a {want.__name__} for "
+                "`kernel_params` must be KernelParams with the flags of "
                 f"kinematics={self.kinematics!r}"
             )
 

@@ -81,10 +81,9 @@ def joint_forces(q, qd, qdd, params):  # pragma: no cover - compiled
     """``M qdd + h + D qd + K q + g`` [N m, N], shape (N,): what ``Q u`` must equal."""
     N = q.shape[0]
     M, h, g = model_terms(q, qd, params)
-    out = np.empty(N)
+    out = _applied_forces(q, qd, np.zeros(0), h, g, params)  # -(h + D qd + K q + g)
     for a in range(N):
-        acc = h[a] + g[a] + params.damping_diag[a] * qd[a]
-        acc += params.stiffness_diag[a] * q[a]
+        acc = -out[a]
         for b in range(N):
             acc += M[a, b] * qdd[b]
         out[a] = acc
