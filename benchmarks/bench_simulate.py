@@ -52,16 +52,16 @@ def best_of(
 
 
 def python_forward_dynamics() -> Callable[..., np.ndarray]:
-    """Small-slope ``forward_dynamics``, every kernel it calls as its ``py_func``."""
-    glb = dict(_kernels.__dict__)
+    """``forward_dynamics``, every kernel it calls as its ``py_func`` (plain NumPy)."""
+    glb = {**_kernels.__dict__, **_entry.__dict__}
 
     def plain(kernel) -> Callable[..., object]:
         f = kernel.py_func
         return types.FunctionType(f.__code__, glb, f.__name__)
 
-    for name in ("_assemble", "_cholesky_solve", "_solve_free"):
+    for name in ("_assemble", "_applied_forces_into", "_solve_free_into"):
         glb[name] = plain(getattr(_kernels, name))
-    glb["assemble"] = glb["_assemble"]  # what _entry.assemble picks for KernelParams
+    glb["forward_dynamics_into"] = plain(_entry.forward_dynamics_into)
     return plain(_entry.forward_dynamics)
 
 
