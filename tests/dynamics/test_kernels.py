@@ -177,7 +177,7 @@ def test_not_positive_definite_gives_nan():
     p = model.kernel_params
     real = p.real.copy()
     real[_kernels._PAYLOAD_INERTIA] = -1e3  # [kg m^2]
-    bad = _kernels.KernelParams(p.index, real)
+    bad = _kernels.KernelParams(p.ints, real)
     N = model.n_q
     zero, free = np.zeros(N), np.ones(N, bool)
     assert np.all(np.isnan(_entry.forward_dynamics(zero, zero, np.zeros(2), free, bad)))

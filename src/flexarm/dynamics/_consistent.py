@@ -46,7 +46,8 @@ from flexarm.dynamics._kernels import (
     _REC,
     _ROTATION,
     KernelParams,
-    LinkBlock,
+    _modal_sum,
+    link_block,
     pack_params,
 )
 from flexarm.dynamics.kinematics import slope_gram
@@ -94,7 +95,7 @@ def consistent_params(
     """
     blocks = []
     for i, lm in enumerate(modes):
-        length, rho, hub_mass, hub_inertia, rotor_inertia = base.link_block(i)
+        _, rho, hub_mass, hub_inertia, rotor_inertia = base.link_block(i)
         m = lm.n_modes
         k = math.ceil(float(lm.beta_l.max())) + 14 if m else 2
         xi, wi = np.polynomial.legendre.leggauss(k if n_nodes is None else n_nodes)
@@ -104,24 +105,9 @@ def consistent_params(
         u = np.concatenate([np.ones((x.size, 1)), x[:, None], ph], axis=1)
         gram = np.einsum("g,gs,gt->st", rw, u, u)
         tip_gram = slope_gram(lm, np.array([lm.length]))[0] if m else np.zeros((0, 0))
-        blocks.append(
-            LinkBlock(
-                length=length,
-                linear_density=rho,
-                hub_mass=hub_mass,
-                hub_inertia=hub_inertia,
-                rotor_inertia=rotor_inertia,
-                tip_value=lm.tip_value,
-                tip_slope=lm.tip_slope,
-                base_slope=lm.base_slope,
-                tip_gram=tip_gram,
-                gram=gram,
-                node_x=x,
-                node_weight=rw,
-                node_phi=ph,
-                node_gram=slope_gram(lm, x) if m else np.zeros((x.size, 0, 0)),
-            )
-        )
+        gx = slope_gram(lm, x) if m else np.zeros((x.size, 0, 0))
+        hub = (hub_mass, hub_inertia, rotor_inertia)
+        blocks.append(link_block(lm, hub, gram, tip_gram, (x, rw, ph, gx)))
     payload_mass, payload_inertia, gravity = base.arm_scalars()
     return pack_params(
         blocks,
@@ -142,7 +128,7 @@ def joint_positions(q, params):
     ``r_(i+1) = r_i + W_i (l_i - s_i(l_i) + i y_i(l_i))`` with ``W_i`` and ``s_i`` as
     the flags of ``params`` say (module docstring).
     """
-    idx = params.index
+    idx = params.ints
     rv = params.real
     n = idx[_N_LINKS]
     rot = (idx[_FLAGS] & _ROTATION) != 0
@@ -160,15 +146,12 @@ def joint_positions(q, params):
         tg = ts + 2 * m
         theta_sum += q[i]
         W = complex(np.cos(theta_sum), np.sin(theta_sum)) * prod_e
-        y = 0.0
-        s = 0.0
-        e = 0.0
-        for j in range(m):
-            y += rv[tv + j] * q[off + j]
-            e += rv[ts + j] * q[off + j]
-            if fs:
-                for k in range(m):
-                    s += 0.5 * q[off + j] * rv[tg + j * m + k] * q[off + k]
+        y = _modal_sum(rv, tv, q, off, m)  # y_i(l_i)
+        e = _modal_sum(rv, ts, q, off, m)  # y_i'(l_i)
+        s = 0.0  # s_i(l_i)
+        if fs:
+            for j in range(m):
+                s += 0.5 * q[off + j] * _modal_sum(rv, tg + j * m, q, off, m)
         r[i + 1] = r[i] + W * complex(rv[blk + _L] - s, y)
         prod_e *= complex(np.cos(e), np.sin(e)) if rot else complex(1.0, e)
     return r
@@ -177,7 +160,7 @@ def joint_positions(q, params):
 @numba.njit(cache=True)
 def joint_positions_series(q, params):
     """:func:`joint_positions` per column of ``q`` (N, n_t): (n + 1, n_t), complex."""
-    n = params.index[_N_LINKS]
+    n = params.ints[_N_LINKS]
     n_t = q.shape[1]
     out = np.empty((n + 1, n_t), np.complex128)
     for t in range(n_t):

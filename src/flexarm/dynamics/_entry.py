@@ -148,26 +148,11 @@ def forward_dynamics(q, qd, u, free, params):
 def forward_dynamics_into(q, qd, u, free, params, out):
     """:func:`forward_dynamics` written into ``out`` (N,), with one allocation.
 
-    The same equations, ``M_ff qdd_f = (Q u - h - D qd - K q - g)_f``, ``qdd = 0``
-    on held coordinates (``free[k]`` False), all NaN if ``M_ff`` is not positive
-    definite; but ``M``, ``h``, ``g`` and the right side share one workspace, the
-    free rows and columns are gathered in place into the leading block of ``M`` and
-    factorised there (Cholesky), and ``q``, ``qd``, ``out`` may be views (slices of
-    the integrator's state): no copies, no index arrays. The lean kernel of the
-    modal integrator (:mod:`flexarm.simulation.modal`).
-
-    Parameters
-    ----------
-    q, qd : ndarray, shape (N,)
-        Coordinates [rad, m] and rates [rad/s, m/s].
-    u : ndarray, shape (n,)
-        Joint torques [N m].
-    free : ndarray of bool, shape (N,)
-        Which coordinates are free.
-    params : KernelParams
-        Packed model parameters.
-    out : ndarray, shape (N,)
-        Receives ``qdd`` [rad/s^2, m/s^2].
+    The same equations and arguments (``out`` receives ``qdd`` [rad/s^2, m/s^2]);
+    ``M``, ``h``, ``g``, the right side and the assembler's workspace share one
+    allocation, the free block is factorised in place, and ``q``, ``qd``, ``out``
+    may be views (slices of the integrator's state): no copies, no index arrays. The
+    lean kernel of the integrators (inlined into their stages).
     """
     N = q.shape[0]
     ws = np.zeros(N * N + (3 + WORK) * N)

@@ -53,17 +53,18 @@ import numba
 import numpy as np
 
 from flexarm._typing import FloatArray
+from flexarm.modal.shapes import LinkModes
 
-__all__ = ["KernelParams", "LinkBlock", "pack_params"]
+__all__ = ["KernelParams", "LinkBlock", "link_block", "pack_params"]
 
 # ------------------------------------------------------------------ the layout
-# ``index`` (int64): a header, then one record per link, then the (row, col) of the
+# ``ints`` (int64): a header, then one record per link, then the (row, col) of the
 # non-zeros of K and of D. ``real`` (float64): the arm's scalars, then one block per
 # link, then the link's nodes, then the values of K's and D's non-zeros.
 _N_LINKS, _N_Q, _FLAGS, _NNZ_K, _NNZ_D, _COO, _KVAL, _DVAL = range(8)
 _HEADER = 8
 _REC = 5  # per link: n_modes, offset in q, block start, node start, node count
-_ROTATION, _FORESHORTENING = 1, 2  # bits of index[_FLAGS]
+_ROTATION, _FORESHORTENING = 1, 2  # bits of ints[_FLAGS]
 # per link block in ``real``: the scalars, then tip_value, tip_slope, base_slope
 # (m each), tip_gram (m, m), gram (m + 2, m + 2)
 _L, _RHO, _HUB_MASS, _HUB_INERTIA, _ROTOR_INERTIA = range(5)
@@ -124,7 +125,7 @@ class KernelParams(NamedTuple):
 
     Attributes
     ----------
-    index : ndarray of int64
+    ints : ndarray of int64
         Sizes, flags, per-link records (modes, offset in ``q``, block and node
         starts in ``real``) and the positions of the non-zeros of ``K`` and ``D``.
     real : ndarray of float64
@@ -132,22 +133,22 @@ class KernelParams(NamedTuple):
         and payload masses included), nodes, and the non-zeros of ``K`` and ``D``.
     """
 
-    index: np.ndarray
+    ints: np.ndarray
     real: FloatArray
 
     # ------------------------------------------------- read back (Python side)
     @property
     def n_links(self) -> int:
         """Number of links n."""
-        return int(self.index[_N_LINKS])
+        return int(self.ints[_N_LINKS])
 
     @property
     def n_q(self) -> int:
         """Number of coordinates N."""
-        return int(self.index[_N_Q])
+        return int(self.ints[_N_Q])
 
     def _record(self, i: int, k: int) -> int:
-        return int(self.index[_HEADER + _REC * i + k])
+        return int(self.ints[_HEADER + _REC * i + k])
 
     @property
     def n_modes(self) -> np.ndarray:
@@ -177,37 +178,30 @@ class KernelParams(NamedTuple):
     @property
     def rotation(self) -> bool:
         """``E_k = R(y_k'(l_k))`` (else MODEL.md §3's ``I + y_k'(l_k) S``)."""
-        return bool(self.index[_FLAGS] & _ROTATION)
+        return bool(self.ints[_FLAGS] & _ROTATION)
 
     @property
     def foreshortening(self) -> bool:
         """Axial foreshortening ``s_i(x)`` in the link points and joints."""
-        return bool(self.index[_FLAGS] & _FORESHORTENING)
+        return bool(self.ints[_FLAGS] & _FORESHORTENING)
 
-    def _matrix(self, nnz: int, coo: int, val: int) -> FloatArray:
-        N = self.n_q
-        out = np.zeros((N, N))
-        k = int(self.index[nnz])
-        rc = self.index[int(self.index[coo]) + np.arange(2 * k)].reshape(k, 2)
-        out[rc[:, 0], rc[:, 1]] = self.real[int(self.index[val]) + np.arange(k)]
+    def _matrix(self, first: int, count: int, val: int) -> FloatArray:
+        """The (N, N) matrix of ``count`` non-zeros from the ``first``-th on."""
+        out = np.zeros((self.n_q, self.n_q))
+        start = int(self.ints[_COO]) + 2 * first
+        rc = self.ints[start + np.arange(2 * count)].reshape(count, 2)
+        out[rc[:, 0], rc[:, 1]] = self.real[int(self.ints[val]) + np.arange(count)]
         return out
 
     @property
     def stiffness_matrix(self) -> FloatArray:
         """``K`` [N/m], shape (N, N)."""
-        return self._matrix(_NNZ_K, _COO, _KVAL)
+        return self._matrix(0, int(self.ints[_NNZ_K]), _KVAL)
 
     @property
     def damping_matrix(self) -> FloatArray:
         """``D`` [N s/m], shape (N, N)."""
-        k = int(self.index[_NNZ_K])
-        N = self.n_q
-        out = np.zeros((N, N))
-        j = int(self.index[_NNZ_D])
-        start = int(self.index[_COO]) + 2 * k
-        rc = self.index[start + np.arange(2 * j)].reshape(j, 2)
-        out[rc[:, 0], rc[:, 1]] = self.real[int(self.index[_DVAL]) + np.arange(j)]
-        return out
+        return self._matrix(int(self.ints[_NNZ_K]), int(self.ints[_NNZ_D]), _DVAL)
 
     @property
     def stiffness_diag(self) -> FloatArray:
@@ -231,6 +225,42 @@ class KernelParams(NamedTuple):
         """``(l, rho, m_h, J_h, J_r)`` of link ``i`` (0-based)."""
         b = self._record(i, 2)
         return tuple(float(v) for v in self.real[b : b + _BLOCK_SCALARS])  # type: ignore[return-value]
+
+
+def link_block(
+    modes: LinkModes,
+    hub: tuple[float, float, float],
+    gram: FloatArray,
+    tip_gram: FloatArray | None = None,
+    nodes: tuple[FloatArray, FloatArray, FloatArray, FloatArray] | None = None,
+) -> LinkBlock:
+    """The :class:`LinkBlock` of a link from its modes and hub.
+
+    ``hub = (m_h [kg], J_h, J_r [kg m^2])``; ``gram`` (m + 2, m + 2) without hub and
+    payload; ``tip_gram`` (m, m), zero if omitted; ``nodes = (x, rho w, phi (k, m),
+    G (k, m, m))``, none if omitted.
+    """
+    m = modes.n_modes
+    x, w, phi, gr = nodes or (
+        np.zeros(0),
+        np.zeros(0),
+        np.zeros((0, m)),
+        np.zeros((0, m, m)),
+    )
+    return LinkBlock(
+        modes.length,
+        modes.linear_density,
+        *hub,
+        modes.tip_value,
+        modes.tip_slope,
+        modes.base_slope,
+        np.zeros((m, m)) if tip_gram is None else tip_gram,
+        gram,
+        x,
+        w,
+        phi,
+        gr,
+    )
 
 
 def pack_params(
@@ -321,7 +351,16 @@ def pack_params(
     head[_KVAL] = len(real)
     head[_DVAL] = len(real) + nnz_k
     index = np.array([*head, *records, *coo], dtype=np.int64)
-    return KernelParams(index=index, real=np.array([*real, *vals], dtype=float))
+    return KernelParams(ints=index, real=np.array([*real, *vals], dtype=float))
+
+
+@numba.njit(cache=True, inline="always")
+def _modal_sum(rv, start, x, off, m):
+    """``sum_j rv[start + j] x[off + j]`` over a link's ``m`` modes (``y_i(l_i)``)."""
+    acc = 0.0
+    for j in range(m):
+        acc += rv[start + j] * x[off + j]
+    return acc
 
 
 #: Length of the workspace of :func:`_assemble` per coordinate.
@@ -338,7 +377,7 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
     complex quantities are kept as real and imaginary rows (``*r``, ``*i``), so that
     the inner loops over columns vectorise; nothing is allocated.
     """
-    idx = p.index
+    idx = p.ints
     rv = p.real
     n = idx[_N_LINKS]
     N = idx[_N_Q]
@@ -588,11 +627,8 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
             Ai[off + j] = wr * Di[off + j] + wi * Dr[off + j]
         if want_h:
             ar = ar + b * zl + W * zetal
-        e = 0.0
-        ed = 0.0
-        for j in range(m):
-            e += rv[ts + j] * q[off + j]
-            ed += rv[ts + j] * qd[off + j]
+        e = _modal_sum(rv, ts, q, off, m)  # e_i = y_i'(l_i) and its rate
+        ed = _modal_sum(rv, ts, qd, off, m)
         if rot:
             E = complex(np.cos(e), np.sin(e))
             for j in range(m):
@@ -635,7 +671,7 @@ def _applied_forces_into(q, qd, u, h, g, p, rhs):
     ``u`` (n,) acts on the joint angles, the first ``n`` coordinates (shorter: on the
     first ``len(u)``); ``K`` and ``D`` are any matrices (their non-zeros in ``p``).
     """
-    idx = p.index
+    idx = p.ints
     rv = p.real
     N = q.shape[0]
     for k in range(N):

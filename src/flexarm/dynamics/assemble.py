@@ -11,7 +11,7 @@ import numpy as np
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm.description.arm import ArmDescription
 from flexarm.dynamics._consistent import consistent_params
-from flexarm.dynamics._kernels import KernelParams, LinkBlock, pack_params
+from flexarm.dynamics._kernels import KernelParams, link_block, pack_params
 from flexarm.dynamics.kinematics import kinematics_flags
 from flexarm.dynamics.model import ArmModel
 from flexarm.exceptions import ModelError, ParameterError
@@ -165,24 +165,8 @@ def _pack(
         gram[0, 2:] = gram[2:, 0] = lm.int_rho_phi
         gram[1, 2:] = gram[2:, 1] = lm.int_rho_x_phi
         gram[2:, 2:] = lm.int_rho_phi_phi
-        blocks.append(
-            LinkBlock(
-                length=L,
-                linear_density=rho,
-                hub_mass=joint.hub_mass,
-                hub_inertia=joint.hub_inertia,
-                rotor_inertia=joint.rotor_inertia,
-                tip_value=lm.tip_value,
-                tip_slope=lm.tip_slope,
-                base_slope=lm.base_slope,
-                tip_gram=np.zeros((m, m)),  # no foreshortening
-                gram=gram,
-                node_x=np.zeros(0),
-                node_weight=np.zeros(0),
-                node_phi=np.zeros((0, m)),
-                node_gram=np.zeros((0, m, m)),
-            )
-        )
+        hub = (joint.hub_mass, joint.hub_inertia, joint.rotor_inertia)
+        blocks.append(link_block(lm, hub, gram))
     return pack_params(
         blocks,
         float(arm.payload.mass),
