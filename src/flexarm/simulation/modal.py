@@ -221,7 +221,7 @@ def modal_basis(
     q_ref[n_links:] = 0.0
     trivial = ModalBasis(q_ref, idx, np.eye(nf), np.eye(nf), np.zeros(nf))
     M0 = _entry.mass_matrix(np.ascontiguousarray(q_ref), params)[np.ix_(idx, idx)]
-    K0 = np.diag(np.asarray(params.stiffness_diag, dtype=float)[idx])
+    K0 = np.asarray(params.stiffness_matrix, dtype=float)[np.ix_(idx, idx)]
     if not (np.all(np.isfinite(M0)) and np.all(np.isfinite(K0))):
         return trivial
     try:
