@@ -363,6 +363,25 @@ def _modal_sum(rv, start, x, off, m):
     return acc
 
 
+@numba.njit(cache=True, inline="always", fastmath={"reassoc", "contract"})
+def _axpy4(y, w_, xr, xi, zr, zi, gr, lo, hi):
+    """``y[c] += Re(conj(A_c) x + conj(B_c) z) + gr gphi_c`` for ``lo <= c < hi``.
+
+    ``w_`` is :func:`_assemble`'s workspace (rows ``Ar, Ai, Br, Bi`` and ``gphi``).
+    On slices from ``lo``, so that the loop index starts at 0 (no negative-index
+    wraparound; the loop vectorises).
+    """
+    k = hi - lo
+    ys = y[lo:hi]
+    a_r = w_[0, lo:hi]
+    a_i = w_[1, lo:hi]
+    b_r = w_[4, lo:hi]
+    b_i = w_[5, lo:hi]
+    gp = w_[14, lo:hi]
+    for t in range(k):
+        ys[t] += a_r[t] * xr + a_i[t] * xi + b_r[t] * zr + b_i[t] * zi + gp[t] * gr
+
+
 #: Length of the workspace of :func:`_assemble` per coordinate.
 WORK = 16
 
@@ -494,11 +513,17 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
                 Zr[off + j] = 0.0
                 Zi[off + j] = 0.0
             stride = 2 + m + m * m
+            # views from 0, so that the loop indices cannot be negative (no wraparound)
+            qo = q[off : off + m]
+            qdo = qd[off : off + m]
+            gvo = gv[off : off + m]
+            Md = M[off : off + m, off : off + m]
             for gi in range(idx[rec + 4]):
                 nd = idx[rec + 3] + gi * stride
-                ph0 = nd + 2
-                gr0 = ph0 + m
-                w = rv[nd + 1]
+                node = rv[nd : nd + stride]  # x, rho w, phi (m), G(x) (m, m)
+                ph = node[2 : 2 + m]
+                Gn = node[2 + m :].reshape((m, m))
+                w = node[1]
                 y = 0.0
                 yd = 0.0
                 s = 0.0
@@ -508,17 +533,15 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
                     gj = 0.0
                     gdj = 0.0
                     for k in range(m):
-                        gjk = rv[gr0 + j * m + k]
-                        gj += gjk * q[off + k]
-                        gdj += gjk * qd[off + k]
-                    gv[off + j] = gj
-                    ph = rv[ph0 + j]
-                    y += ph * q[off + j]
-                    yd += ph * qd[off + j]
-                    s += q[off + j] * gj
-                    sd += qd[off + j] * gj
-                    sdd += qd[off + j] * gdj
-                zr = rv[nd] - 0.5 * s
+                        gj += Gn[j, k] * qo[k]
+                        gdj += Gn[j, k] * qdo[k]
+                    gvo[j] = gj
+                    y += ph[j] * qo[j]
+                    yd += ph[j] * qdo[j]
+                    s += qo[j] * gj
+                    sd += qdo[j] * gj
+                    sdd += qdo[j] * gdj
+                zr = node[0] - 0.5 * s
                 wz = w * complex(zr, -y)  # w conj(z)
                 m0 += w
                 c1 += w * complex(zr, y)
@@ -529,9 +552,9 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
                     Z1 += wz * zeta
                 ww = w2 * w
                 for j in range(m):
-                    ph = rv[ph0 + j]
-                    gj = gv[off + j]
-                    dzj = complex(-gj, ph)
+                    phj = ph[j]
+                    gj = gvo[j]
+                    dzj = complex(-gj, phj)
                     fj = w * dzj
                     gamj = wz * dzj
                     Pr[off + j] += fj.real
@@ -543,9 +566,7 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
                         Zr[off + j] += zj.real
                         Zi[off + j] += zj.imag
                     for k in range(j + 1):  # w2 int Re(conj(dz_j) dz_k)
-                        M[off + j, off + k] += ww * (
-                            ph * rv[ph0 + k] + gj * gv[off + k]
-                        )
+                        Md[j, k] += ww * (phj * ph[k] + gj * gvo[k])
         # dense block:
         # Re(conj(A_a) (m0 A_b + c1 B_b) + conj(B_a) (conj(c1) A_b + c2 B_b))
         jh = rv[blk + _HUB_INERTIA]
@@ -563,16 +584,9 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
             xr, xi, yr, yi = Pr[cb], Pi[cb], Qr[cb], Qi[cb]
             gr = (jh + jr) * gphi[cb]
             Mrow = M[cb]
-            for ca in range(min(cb, i) + 1):
-                Mrow[ca] += (
-                    Ar[ca] * xr + Ai[ca] * xi + Br[ca] * yr + Bi[ca] * yi
-                    + gphi[ca] * gr
-                )  # fmt: skip
-            for ca in range(n, cb + 1):
-                Mrow[ca] += (
-                    Ar[ca] * xr + Ai[ca] * xi + Br[ca] * yr + Bi[ca] * yi
-                    + gphi[ca] * gr
-                )  # fmt: skip
+            _axpy4(Mrow, w_, xr, xi, yr, yi, gr, 0, min(cb, i) + 1)
+            if cb >= n:
+                _axpy4(Mrow, w_, xr, xi, yr, yi, gr, n, cb + 1)
         if jh != 0.0:  # alpha_i0 = Phi_i + y_i'(0) also turns with delta_i
             for j in range(m):
                 bj = jh * rv[bs + j]
@@ -589,18 +603,14 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
             f0 = W * complex(Pr[cj], Pi[cj])
             f1 = W * complex(Qr[cj], Qi[cj])
             f0r, f0i, f1r, f1i = f0.real, f0.imag, f1.real, f1.imag
-            Mrow = M[cj]
-            for ca in range(i + 1):
-                Mrow[ca] += Ar[ca] * f0r + Ai[ca] * f0i + Br[ca] * f1r + Bi[ca] * f1i
-            for ca in range(n, off):
-                Mrow[ca] += Ar[ca] * f0r + Ai[ca] * f0i + Br[ca] * f1r + Bi[ca] * f1i
+            _axpy4(M[cj], w_, f0r, f0i, f1r, f1i, 0.0, 0, i + 1)
+            _axpy4(M[cj], w_, f0r, f0i, f1r, f1i, 0.0, n, off)
         if want_h:
             ia0 = m0 * ar + b * c1 + W * Z0  # int a
             ia1 = c1.conjugate() * ar + b * c2 + W * Z1  # int conj(z) a
             i0r, i0i, i1r, i1i = ia0.real, ia0.imag, ia1.real, ia1.imag
-            for a in range(n_dense):
-                ca = a if a <= i else a + shift
-                h[ca] += Ar[ca] * i0r + Ai[ca] * i0i + Br[ca] * i1r + Bi[ca] * i1i
+            _axpy4(h, w_, i0r, i0i, i1r, i1i, 0.0, 0, i + 1)
+            _axpy4(h, w_, i0r, i0i, i1r, i1i, 0.0, n, off)
             Wc = W.conjugate()
             for j in range(m):
                 cj = off + j
