@@ -331,10 +331,13 @@ def pack_params(
                 ws.append(payload_mass)
                 phis.append(lk.tip_value)
                 grams.append(lk.tip_gram)
-            for x, w, ph, gr in zip(xs, ws, phis, grams, strict=True):
-                if w != 0.0:
-                    real.extend([float(x), float(w), *ph, *np.ravel(gr)])
-                    n_nodes += 1
+            keep = [k for k, w in enumerate(ws) if w != 0.0]
+            n_nodes = len(keep)
+            # by quantity: x (k,), rho w (k,), phi (k, m), G(x) (k, m, m)
+            real.extend(float(xs[k]) for k in keep)
+            real.extend(float(ws[k]) for k in keep)
+            for part in (phis, grams):
+                real.extend(float(v) for k in keep for v in np.ravel(part[k]))
         records += [m, off, start, node_start, n_nodes]
         off += m
     coo: list[int] = []
@@ -512,18 +515,21 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
                 Qi[off + j] = 0.0
                 Zr[off + j] = 0.0
                 Zi[off + j] = 0.0
-            stride = 2 + m + m * m
-            # views from 0, so that the loop indices cannot be negative (no wraparound)
+            # the link's nodes as views (from 0: no negative-index wraparound)
+            cnt = idx[rec + 4]
+            n0 = idx[rec + 3]
+            xn = rv[n0 : n0 + cnt]
+            wn = rv[n0 + cnt : n0 + 2 * cnt]
+            phn = rv[n0 + 2 * cnt : n0 + (2 + m) * cnt].reshape((cnt, m))
+            Gn3 = rv[n0 + (2 + m) * cnt : n0 + (2 + m + m * m) * cnt].reshape(
+                (cnt, m, m)
+            )
             qo = q[off : off + m]
             qdo = qd[off : off + m]
             gvo = gv[off : off + m]
             Md = M[off : off + m, off : off + m]
-            for gi in range(idx[rec + 4]):
-                nd = idx[rec + 3] + gi * stride
-                node = rv[nd : nd + stride]  # x, rho w, phi (m), G(x) (m, m)
-                ph = node[2 : 2 + m]
-                Gn = node[2 + m :].reshape((m, m))
-                w = node[1]
+            for gi in range(cnt):
+                w = wn[gi]
                 y = 0.0
                 yd = 0.0
                 s = 0.0
@@ -533,15 +539,15 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
                     gj = 0.0
                     gdj = 0.0
                     for k in range(m):
-                        gj += Gn[j, k] * qo[k]
-                        gdj += Gn[j, k] * qdo[k]
+                        gj += Gn3[gi, j, k] * qo[k]
+                        gdj += Gn3[gi, j, k] * qdo[k]
                     gvo[j] = gj
-                    y += ph[j] * qo[j]
-                    yd += ph[j] * qdo[j]
+                    y += phn[gi, j] * qo[j]
+                    yd += phn[gi, j] * qdo[j]
                     s += qo[j] * gj
                     sd += qdo[j] * gj
                     sdd += qdo[j] * gdj
-                zr = node[0] - 0.5 * s
+                zr = xn[gi] - 0.5 * s
                 wz = w * complex(zr, -y)  # w conj(z)
                 m0 += w
                 c1 += w * complex(zr, y)
@@ -552,7 +558,7 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
                     Z1 += wz * zeta
                 ww = w2 * w
                 for j in range(m):
-                    phj = ph[j]
+                    phj = phn[gi, j]
                     gj = gvo[j]
                     dzj = complex(-gj, phj)
                     fj = w * dzj
@@ -566,7 +572,7 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
                         Zr[off + j] += zj.real
                         Zi[off + j] += zj.imag
                     for k in range(j + 1):  # w2 int Re(conj(dz_j) dz_k)
-                        Md[j, k] += ww * (phj * ph[k] + gj * gvo[k])
+                        Md[j, k] += ww * (phj * phn[gi, k] + gj * gvo[k])
         # dense block:
         # Re(conj(A_a) (m0 A_b + c1 B_b) + conj(B_a) (conj(c1) A_b + c2 B_b))
         jh = rv[blk + _HUB_INERTIA]
