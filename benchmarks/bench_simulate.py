@@ -59,7 +59,13 @@ def python_forward_dynamics() -> Callable[..., np.ndarray]:
         f = kernel.py_func
         return types.FunctionType(f.__code__, glb, f.__name__)
 
-    for name in ("_assemble", "_applied_forces_into", "_solve_free_into"):
+    for name in (
+        "_assemble",
+        "_axpy4",
+        "_modal_sum",
+        "_applied_forces_into",
+        "_solve_free_into",
+    ):
         glb[name] = plain(getattr(_kernels, name))
     glb["forward_dynamics_into"] = plain(_entry.forward_dynamics_into)
     return plain(_entry.forward_dynamics)
