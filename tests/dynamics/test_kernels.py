@@ -86,16 +86,26 @@ def _arms():
 
 
 ARMS = _arms()
+#: The reference's quadrature costs 20-30 s a case with foreshortening on the larger
+#: arms (its point velocities are Python loops): those run with the slow tests; the
+#: fast suite keeps every kinematics on the smaller arms and every arm on the others.
+_SLOW = {"2 x 3", "3 links, modes (1, 1, 3), gravity"}
+_HEAVY = {"consistent", "foreshortening"}
+CASES = [
+    pytest.param(
+        name,
+        kin,
+        id=f"{name}-{kin}",
+        marks=[pytest.mark.slow] if name in _SLOW and kin in _HEAVY else [],
+    )
+    for name in sorted(ARMS)
+    for kin in sorted(KINEMATICS)
+]
 
 
-@pytest.fixture(scope="module", params=sorted(ARMS))
-def arm_case(request):
-    return ARMS[request.param]
-
-
-@pytest.mark.parametrize("kin", sorted(KINEMATICS))
-def test_terms_match_the_energy_reference(arm_case, kin):
-    arm, basis = arm_case
+@pytest.mark.parametrize(("arm_name", "kin"), CASES)
+def test_terms_match_the_energy_reference(arm_name, kin):
+    arm, basis = ARMS[arm_name]
     model = assemble_model(arm, kinematics=kin, basis=basis, damping="paper")
     ref = _EnergyModel(model)
     q, qd = random_state(7, model.n_q, model.n_links, 0.03)
