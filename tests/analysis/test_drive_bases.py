@@ -29,6 +29,7 @@ from flexarm.fe.arm import arm_frequencies_fe_converged
 from flexarm.fe.servo import servo_poles_fe
 from flexarm.io.preset_arms import tekweme_two_link
 from flexarm.modal.moment_free import PinnedLinkModes, auto_basis
+from support.arms import one_link_model
 
 KP, KD = (40.0, 5.0), (4.0, 0.5)  # issue 13's servo loop [N m/rad, N m s/rad]
 GAINS = {
@@ -180,6 +181,11 @@ def test_servo_eigenvalues_of_the_table1_arm_match_the_fe_arm(modes):
     assert paper.real.min() < -2e3
 
 
+def _one_link(sigma: float, modes: int, basis: str, shafts: str = "held"):
+    """:func:`support.arms.one_link_model`, built for held shafts by default."""
+    return one_link_model(sigma, modes, basis, shafts)
+
+
 def test_massless_servo_state_and_outputs():
     # the massless shafts' angles are first-order states; the outputs follow the
     # physical state (tip_y, theta_i), checked against the held/free-independent
@@ -197,19 +203,6 @@ def test_massless_servo_state_and_outputs():
     theta = dict(zip(lin.outputs, y, strict=True))
     assert theta["theta_1"] == pytest.approx(1.0, abs=1e-9)
     assert theta["theta_2"] == pytest.approx(0.0, abs=1e-9)
-
-
-def _one_link(sigma: float, modes: int, basis: str, shafts: str = "held"):
-    arm = ArmDescription(
-        links=(
-            FlexibleLink(
-                length=0.6, linear_density=0.28, flexural_rigidity=5.4, modes=modes
-            ),
-        ),
-        joints=(Joint(stiffness=sigma, hub_inertia=0.05, rotor_inertia=2e-3),),
-        payload=TipPayload(mass=0.15, inertia=2e-3),
-    )
-    return assemble_model(arm, damping="none", basis=basis, shafts=shafts)
 
 
 @pytest.mark.parametrize("sigma", [40.0, 150.0])

@@ -17,11 +17,11 @@ import pytest
 
 from flexarm.analysis import whole_arm_modes
 from flexarm.analysis.linearization import linearize
-from flexarm.description import ArmDescription, FlexibleLink, Joint, TipPayload
 from flexarm.dynamics import assemble_model
 from flexarm.exceptions import ParameterError
 from flexarm.fe.arm import arm_frequencies_fe_converged
 from flexarm.io.preset_arms import tekweme_two_link
+from support.arms import one_link_model
 
 SIGMAS = [0.0, 150.0, 300.0, 3000.0, math.inf]
 N_FE = 6
@@ -80,39 +80,26 @@ def test_mode_5_at_sigma_150_converges(fe_held):
     assert rate_hub > 6.0  # measured 7.8
 
 
-def _one_link(sigma: float, modes: int, basis: str):
-    arm = ArmDescription(
-        links=(
-            FlexibleLink(
-                length=0.6, linear_density=0.28, flexural_rigidity=5.4, modes=modes
-            ),
-        ),
-        joints=(Joint(stiffness=sigma, hub_inertia=0.05, rotor_inertia=2e-3),),
-        payload=TipPayload(mass=0.15, inertia=2e-3),
-    )
-    return assemble_model(arm, damping="none", basis=basis)
-
-
 @pytest.mark.parametrize("sigma", [40.0, 150.0])
 def test_one_link_held_hub_basis_is_exact(sigma):
     # with one link held and the hub in the base condition, the hub modes are the
     # exact eigenmodes of the held arm: M_dd = P I (with J_h phi'(0)^2, (16)) and
     # K = P diag(w^2), so the whole-arm frequencies equal the link's (the paper
     # basis, without J_h, is above them: tests/analysis/test_whole_arm.py)
-    model = _one_link(sigma, 4, "hub")
+    model = one_link_model(sigma, 4, "hub")
     held = whole_arm_modes(model, "held").frequencies_hz
     np.testing.assert_allclose(held, model.modes[0].frequencies_hz, rtol=1e-11)
-    paper = whole_arm_modes(_one_link(sigma, 4, "paper"), "held").frequencies_hz
+    paper = whole_arm_modes(one_link_model(sigma, 4, "paper"), "held").frequencies_hz
     assert np.all(held < paper)
 
 
 def test_basis_is_recorded_and_checked():
-    model = _one_link(150.0, 2, "hub")
+    model = one_link_model(150.0, 2, "hub")
     lin = linearize(model, shafts="held")
     assert lin.basis == "hub"
     assert lin.as_dict()["basis"] == "hub"
     assert assemble_model(model.arm, model.modes).basis == "hub"  # from the modes
-    assert _one_link(150.0, 2, "paper").basis == "paper"
+    assert one_link_model(150.0, 2, "paper").basis == "paper"
     with pytest.raises(ParameterError, match="basis"):
         assemble_model(model.arm, basis="moment-free")
     with pytest.raises(ParameterError, match="basis"):
