@@ -38,20 +38,17 @@ def _frequencies_csv(tmp_path: Path, sigma: float, std: bool = True) -> Path:
     return p
 
 
+def _frequency_fit(
+    meas: Path, *extra: str, fit: str = "joints.*.stiffness"
+) -> list[str]:
+    """``flexarm identify ARM --fit FIT --frequencies MEAS EXTRA...``."""
+    return ["identify", str(ARM), "--fit", fit, "--frequencies", str(meas), *extra]
+
+
 def test_json_contract_and_report(tmp_path: Path, capsys) -> None:
     meas = _frequencies_csv(tmp_path, 300.0)
     out = tmp_path / "fit"
-    argv = [
-        "identify",
-        str(ARM),
-        "--fit",
-        "joints.*.stiffness",
-        "--frequencies",
-        str(meas),
-        "--json",
-        "--out",
-        str(out),
-    ]
+    argv = _frequency_fit(meas, "--json", "--out", str(out))
     assert main(argv) == 0
     stdout = capsys.readouterr().out
     assert len(stdout.strip().splitlines()) == 1
@@ -76,15 +73,7 @@ def test_json_contract_and_report(tmp_path: Path, capsys) -> None:
 
 def test_stiff_coupling_json_inf(tmp_path: Path, capsys) -> None:
     meas = _frequencies_csv(tmp_path, float("inf"))
-    argv = [
-        "identify",
-        str(ARM),
-        "--fit",
-        "joints.*.stiffness",
-        "--frequencies",
-        str(meas),
-        "--json",
-    ]
+    argv = _frequency_fit(meas, "--json")
     assert main(argv) == 0
     est = json.loads(capsys.readouterr().out)["parameters"]["joints.*.stiffness"]
     assert est["identifiable"] is False
@@ -94,18 +83,7 @@ def test_stiff_coupling_json_inf(tmp_path: Path, capsys) -> None:
 
 def test_free_shafts_text_output(tmp_path: Path, capsys) -> None:
     meas = _frequencies_csv(tmp_path, 300.0, std=False)
-    argv = [
-        "identify",
-        str(ARM),
-        "--fit",
-        "joints.*.stiffness",
-        "--frequencies",
-        str(meas),
-        "--shafts",
-        "free",
-        "--modes",
-        "4",
-    ]
+    argv = _frequency_fit(meas, "--shafts", "free", "--modes", "4")
     assert main(argv) == 0
     assert "not identifiable" in capsys.readouterr().out
 
@@ -132,7 +110,7 @@ def test_free_shafts_text_output(tmp_path: Path, capsys) -> None:
 def test_bad_input_exit_2(tmp_path: Path, capsys, fit: str, text: str, fragment: str):
     p = tmp_path / "m.csv"
     p.write_text(text)
-    rc = main(["identify", str(ARM), "--fit", fit, "--frequencies", str(p), "--json"])
+    rc = main(_frequency_fit(p, "--json", fit=fit))
     out, err = capsys.readouterr()
     assert rc == 2
     assert out == ""
