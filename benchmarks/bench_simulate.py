@@ -61,10 +61,10 @@ def python_forward_dynamics() -> Callable[..., np.ndarray]:
 
     for name in (
         "_assemble",
-        "_axpy4",
+        "_re4",
         "_modal_sum",
-        "_applied_forces_into",
-        "_solve_free_into",
+        "_forces_rows",
+        "_solve_rows",
     ):
         glb[name] = plain(getattr(_kernels, name))
     glb["forward_dynamics_into"] = plain(_entry.forward_dynamics_into)

@@ -31,11 +31,13 @@ import numpy as np
 from flexarm.dynamics import _consistent, _kernels
 from flexarm.dynamics._consistent import joint_positions, joint_positions_series
 from flexarm.dynamics._kernels import (
-    WORK,
-    _applied_forces_into,
+    _G,
+    _H,
+    ROWS,
     _assemble,
+    _forces_rows,
     _mirror,
-    _solve_free_into,
+    _solve_rows,
 )
 
 __all__ = [
@@ -73,12 +75,12 @@ def _terms(q, qd, params, want_h):
     """``(M, h, g)``, shapes (N, N) (symmetric), (N,), (N,); ``h`` zero unless
     ``want_h``."""
     N = q.shape[0]
-    M = np.zeros((N, N))
-    h = np.zeros(N)
-    g = np.zeros(N)
-    _assemble(q, qd, params, M, h, g, want_h, np.zeros(WORK * N))
+    T = np.zeros((N + ROWS, N))
+    every = np.ones(N, np.bool_)
+    _assemble(q, qd, params.ints, params.real, T, every, want_h)
+    M = T[:N]
     _mirror(M)
-    return M, h, g
+    return M, T[N + _H], T[N + _G]
 
 
 @_cached
@@ -149,17 +151,15 @@ def forward_dynamics_into(q, qd, u, free, params, out):
     """:func:`forward_dynamics` written into ``out`` (N,), with one allocation.
 
     The same equations and arguments (``out`` receives ``qdd`` [rad/s^2, m/s^2]);
-    ``M``, ``h``, ``g``, the right side and the assembler's workspace share one
-    allocation, the free block is factorised in place, and ``q``, ``qd``, ``out``
-    may be views (slices of the integrator's state): no copies, no index arrays. The
+    ``M``, ``h``, ``g``, the right side and the assembler's workspace are rows of one
+    allocation, only the free rows and columns are assembled (held shafts are
+    skipped), the free block is factorised in place, and ``q``, ``qd``, ``out`` may
+    be views (slices of the integrator's state): no copies, no index arrays. The
     lean kernel of the integrators (inlined into their stages).
     """
-    N = q.shape[0]
-    ws = np.zeros(N * N + (3 + WORK) * N)
-    M = ws[: N * N].reshape((N, N))
-    h = ws[N * N : N * N + N]
-    g = ws[N * N + N : N * N + 2 * N]
-    b = ws[N * N + 2 * N : N * N + 3 * N]
-    _assemble(q, qd, params, M, h, g, True, ws[N * N + 3 * N :])
-    _applied_forces_into(q, qd, u, h, g, params, b)
-    _solve_free_into(M, b, free, out)
+    idx = params.ints
+    rv = params.real
+    T = np.zeros((q.shape[0] + ROWS, q.shape[0]))
+    _assemble(q, qd, idx, rv, T, free, True)
+    _forces_rows(q, qd, u, idx, rv, T)
+    _solve_rows(T, free, out)

@@ -366,55 +366,59 @@ def _modal_sum(rv, start, x, off, m):
     return acc
 
 
-@numba.njit(cache=True, inline="always", fastmath={"reassoc", "contract"})
-def _axpy4(y, w_, xr, xi, zr, zi, gr, lo, hi):
-    """``y[c] += Re(conj(A_c) x + conj(B_c) z) + gr gphi_c`` for ``lo <= c < hi``.
+#: Rows of the work table ``T`` (``N + ROWS``, N) of the kernels, after ``M``'s N rows:
+#: ``h``, ``g``, the right side ``b``, then :func:`_assemble`'s per-column complex
+#: quantities as real and imaginary rows (``A = dr_i/dq``, ``L = (dW_i/dq) / W_i``,
+#: ``B = dW_i/dq``; ``P``, ``Q`` on the dense columns ``m0 A + c1 B`` and
+#: ``conj(c1) A + c2 B``, on ``delta_i`` ``f_j = int dz_j`` and ``gam_j = int conj(z)
+#: dz_j``; ``Z`` on ``delta_i`` ``int conj(dz_j) zeta``; ``D = dz_j(l_i)``; ``GPHI =
+#: dPhi_i/dq``; ``GV = (G_i(x) delta_i)_j`` at a node).
+(_H, _G, _B, _AR, _AI, _LR, _LI, _BR, _BI, _PR, _PI, _QR, _QI, _ZR, _ZI, _DR, _DI) = (
+    range(17)
+)
+_GPHI, _GV = 17, 18
+#: Rows of the work table beyond ``M``'s.
+ROWS = 19
+#: All bits but the sign: ``k & _NN`` is ``k`` for the (non-negative) layout integers,
+#: and tells LLVM so, which then drops numba's negative-index wraparound.
+_NN = 0x7FFFFFFFFFFFFFFF
 
-    ``w_`` is :func:`_assemble`'s workspace (rows ``Ar, Ai, Br, Bi`` and ``gphi``).
-    On slices from ``lo``, so that the loop index starts at 0 (no negative-index
-    wraparound; the loop vectorises).
+_JIT = {"cache": True, "error_model": "numpy", "fastmath": {"reassoc", "contract"}}
+
+
+@numba.njit(cache=True, inline="always")
+def _re4(T, c, xr, xi, zr, zi):
+    """``Re(conj(A_c) x + conj(B_c) z)`` of column ``c`` of the work table ``T``."""
+    N = T.shape[1]
+    return (
+        T[N + _AR, c] * xr
+        + T[N + _AI, c] * xi
+        + T[N + _BR, c] * zr
+        + T[N + _BI, c] * zi
+    )
+
+
+@numba.njit(**_JIT)
+def _assemble(q, qd, idx, rv, T, sel, want_h):
+    """Add ``M`` (lower triangle only), ``h``, ``g`` into the work table ``T``.
+
+    ``T`` (``N + ROWS``, N), zeroed by the caller: ``M`` is its first N rows, ``h``
+    and ``g`` rows ``N + _H`` and ``N + _G`` (``h`` only if ``want_h``), the rest
+    this function's workspace; ``idx``, ``rv`` are :class:`KernelParams`'s ``ints``
+    and ``real``. ``sel`` (N,) bool: the joint angles ``k < n`` with ``sel[k]``
+    False (held shafts) are skipped, their rows and columns of ``M`` and entries of
+    ``h`` and ``g`` left unassembled (what :func:`_solve_rows` does not read); all
+    True gives the whole ``M``, ``h``, ``g``. Per link, the integrals of the module
+    docstring: closed forms of the link's Gram block without foreshortening, node
+    sums with it. Nothing is allocated and no array view is made (a view costs two
+    reference-count calls, more than its arithmetic here).
     """
-    k = hi - lo
-    ys = y[lo:hi]
-    a_r = w_[0, lo:hi]
-    a_i = w_[1, lo:hi]
-    b_r = w_[4, lo:hi]
-    b_i = w_[5, lo:hi]
-    gp = w_[14, lo:hi]
-    for t in range(k):
-        ys[t] += a_r[t] * xr + a_i[t] * xi + b_r[t] * zr + b_i[t] * zi + gp[t] * gr
-
-
-#: Length of the workspace of :func:`_assemble` per coordinate.
-WORK = 16
-
-
-@numba.njit(cache=True, fastmath={"reassoc", "contract"})
-def _assemble(q, qd, p, M, h, g, want_h, ws):
-    """Add ``M`` (N, N; lower triangle only), ``h`` (N,), ``g`` (N,) in place.
-
-    The caller zeroes them and the workspace ``ws`` (``WORK N``,); ``h`` only if
-    ``want_h``. Per link, the integrals of the module docstring: closed forms of the
-    link's Gram block without foreshortening, node sums with it. The per-column
-    complex quantities are kept as real and imaginary rows (``*r``, ``*i``), so that
-    the inner loops over columns vectorise; nothing is allocated.
-    """
-    idx = p.ints
-    rv = p.real
-    n = idx[_N_LINKS]
-    N = idx[_N_Q]
+    n = idx[_N_LINKS] & _NN
+    N = idx[_N_Q] & _NN
     rot = (idx[_FLAGS] & _ROTATION) != 0
     fs = (idx[_FLAGS] & _FORESHORTENING) != 0
-    w_ = ws[: WORK * N].reshape((WORK, N))
-    Ar, Ai = w_[0], w_[1]  # A = dr_i/dq
-    Lr, Li = w_[2], w_[3]  # L = (dW_i/dq) / W_i
-    Br, Bi = w_[4], w_[5]  # B = dW_i/dq
-    Pr, Pi = w_[6], w_[7]  # dense columns: m0 A + c1 B; at delta_i: f_j = int dz_j
-    Qr, Qi = w_[8], w_[9]  # dense: conj(c1) A + c2 B; at delta_i: int conj(z) dz_j
-    Zr, Zi = w_[10], w_[11]  # at delta_i: int conj(dz_j) zeta
-    Dr, Di = w_[12], w_[13]  # at delta_i: dz_j(l_i)
-    gphi = w_[14]  # dPhi_i/dq
-    gv = w_[15]  # at delta_i: (G_i(x) delta_i)_j at a node
+    hr = N + _H
+    gr_ = N + _G
     ar = 0j  # bias acceleration of r_i (qdd = 0)
     theta_sum = 0.0
     prod_e = 1.0 + 0j
@@ -423,9 +427,9 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
     grav = rv[_GRAVITY]
     for i in range(n):
         rec = _HEADER + _REC * i
-        m = idx[rec]
-        off = idx[rec + 1]
-        blk = idx[rec + 2]
+        m = idx[rec] & _NN
+        off = idx[rec + 1] & _NN
+        blk = idx[rec + 2] & _NN
         tv = blk + _BLOCK_SCALARS  # tip_value (m), then tip_slope, base_slope
         ts = tv + m
         bs = ts + m
@@ -433,22 +437,25 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
         gb = tg + m * m  # Gram block (m + 2, m + 2)
         r = m + 2
         theta_sum += q[i]
-        Li[i] += 1.0
+        T[N + _LI, i] += 1.0
         om += 1j * qd[i]
-        gphi[i] += 1.0
+        T[N + _GPHI, i] += 1.0
         W = complex(np.cos(theta_sum), np.sin(theta_sum)) * prod_e
         wr, wi = W.real, W.imag
         w2 = wr * wr + wi * wi
         b = W * (om * om + extra)
         om2 = 2.0 * om
-        # dense columns of link i (where A and B live): theta_1..theta_i, then
-        # delta_1..delta_(i-1): the runs [0, i] and [n, off); delta_i: [off, off + m)
-        n_dense = off - n + i + 1
-        shift = n - i - 1
-        for a in range(n_dense):
-            c = a if a <= i else a + shift
-            Br[c] = wr * Lr[c] - wi * Li[c]
-            Bi[c] = wr * Li[c] + wi * Lr[c]
+        # dense columns of link i (where A and B live): theta_1..theta_i (those in
+        # sel), then the nd columns delta_1..delta_(i-1), [n, off); delta_i: off + j
+        nd = off - n
+        for c in range(i + 1):
+            if sel[c]:
+                T[N + _BR, c] = wr * T[N + _LR, c] - wi * T[N + _LI, c]
+                T[N + _BI, c] = wr * T[N + _LI, c] + wi * T[N + _LR, c]
+        for t in range(nd):
+            c = n + t
+            T[N + _BR, c] = wr * T[N + _LR, c] - wi * T[N + _LI, c]
+            T[N + _BI, c] = wr * T[N + _LI, c] + wi * T[N + _LR, c]
         # tip of the link: z(l), dz_j(l), zeta(l) = 2 om zdot(l) + zddot(l)
         L = rv[blk + _L]
         yl = 0.0
@@ -468,8 +475,8 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
             sl += q[off + j] * gj
             sdl += qd[off + j] * gj
             sddl += qd[off + j] * gdj
-            Dr[off + j] = -gj
-            Di[off + j] = rv[tv + j]
+            T[N + _DR, off + j] = -gj
+            T[N + _DI, off + j] = rv[tv + j]
         zl = complex(L - 0.5 * sl, yl)
         zetal = om2 * complex(-sdl, ydl) - sddl
         if not fs:  # z = x + i y, linear in delta: closed forms of the Gram block
@@ -490,18 +497,18 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
                     phd += rv[row + k] * q[off + k]
                     phdd += rv[row + k] * qd[off + k]
                 for k in range(j + 1):  # row j of the lower triangle
-                    M[off + j, off + k] += w2 * rv[row + k]
+                    T[off + j, off + k] += w2 * rv[row + k]
                 c1 += 1j * g0j * dj
                 c2 += dj * phd
-                Pr[off + j] = 0.0
-                Pi[off + j] = g0j
-                Qr[off + j] = phd
-                Qi[off + j] = g1j
+                T[N + _PR, off + j] = 0.0
+                T[N + _PI, off + j] = g0j
+                T[N + _QR, off + j] = phd
+                T[N + _QI, off + j] = g1j
                 Z0 += om2 * complex(0.0, g0j * ddj)
                 Z1 += om2 * complex(dj * phdd, g1j * ddj)
                 zj = om2 * phdd
-                Zr[off + j] = zj.real
-                Zi[off + j] = zj.imag
+                T[N + _ZR, off + j] = zj.real
+                T[N + _ZI, off + j] = zj.imag
         else:  # node sums over the link (its hub and payload are nodes too)
             m0 = 0.0
             c1 = 0j
@@ -509,27 +516,18 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
             Z0 = 0j
             Z1 = 0j
             for j in range(m):
-                Pr[off + j] = 0.0
-                Pi[off + j] = 0.0
-                Qr[off + j] = 0.0
-                Qi[off + j] = 0.0
-                Zr[off + j] = 0.0
-                Zi[off + j] = 0.0
-            # the link's nodes as views (from 0: no negative-index wraparound)
-            cnt = idx[rec + 4]
-            n0 = idx[rec + 3]
-            xn = rv[n0 : n0 + cnt]
-            wn = rv[n0 + cnt : n0 + 2 * cnt]
-            phn = rv[n0 + 2 * cnt : n0 + (2 + m) * cnt].reshape((cnt, m))
-            Gn3 = rv[n0 + (2 + m) * cnt : n0 + (2 + m + m * m) * cnt].reshape(
-                (cnt, m, m)
-            )
-            qo = q[off : off + m]
-            qdo = qd[off : off + m]
-            gvo = gv[off : off + m]
-            Md = M[off : off + m, off : off + m]
+                for row in (_PR, _PI, _QR, _QI, _ZR, _ZI):
+                    T[N + row, off + j] = 0.0
+            # the link's nodes: x (cnt,), rho w (cnt,), phi (cnt, m), G (cnt, m, m)
+            cnt = idx[rec + 4] & _NN
+            nx = idx[rec + 3] & _NN
+            nw = nx + cnt
+            nph = nw + cnt
+            ngr = nph + m * cnt
             for gi in range(cnt):
-                w = wn[gi]
+                wgt = rv[nw + gi]
+                ph0 = nph + gi * m
+                gr0 = ngr + gi * m * m
                 y = 0.0
                 yd = 0.0
                 s = 0.0
@@ -539,108 +537,125 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
                     gj = 0.0
                     gdj = 0.0
                     for k in range(m):
-                        gj += Gn3[gi, j, k] * qo[k]
-                        gdj += Gn3[gi, j, k] * qdo[k]
-                    gvo[j] = gj
-                    y += phn[gi, j] * qo[j]
-                    yd += phn[gi, j] * qdo[j]
-                    s += qo[j] * gj
-                    sd += qdo[j] * gj
-                    sdd += qdo[j] * gdj
-                zr = xn[gi] - 0.5 * s
-                wz = w * complex(zr, -y)  # w conj(z)
-                m0 += w
-                c1 += w * complex(zr, y)
-                c2 += w * (zr * zr + y * y)
+                        gj += rv[gr0 + j * m + k] * q[off + k]
+                        gdj += rv[gr0 + j * m + k] * qd[off + k]
+                    T[N + _GV, off + j] = gj
+                    y += rv[ph0 + j] * q[off + j]
+                    yd += rv[ph0 + j] * qd[off + j]
+                    s += q[off + j] * gj
+                    sd += qd[off + j] * gj
+                    sdd += qd[off + j] * gdj
+                zr = rv[nx + gi] - 0.5 * s
+                wz = wgt * complex(zr, -y)  # w conj(z)
+                m0 += wgt
+                c1 += wgt * complex(zr, y)
+                c2 += wgt * (zr * zr + y * y)
                 zeta = om2 * complex(-sd, yd) - sdd
                 if want_h:
-                    Z0 += w * zeta
+                    Z0 += wgt * zeta
                     Z1 += wz * zeta
-                ww = w2 * w
+                ww = w2 * wgt
                 for j in range(m):
-                    phj = phn[gi, j]
-                    gj = gvo[j]
+                    phj = rv[ph0 + j]
+                    gj = T[N + _GV, off + j]
                     dzj = complex(-gj, phj)
-                    fj = w * dzj
+                    fj = wgt * dzj
                     gamj = wz * dzj
-                    Pr[off + j] += fj.real
-                    Pi[off + j] += fj.imag
-                    Qr[off + j] += gamj.real
-                    Qi[off + j] += gamj.imag
+                    T[N + _PR, off + j] += fj.real
+                    T[N + _PI, off + j] += fj.imag
+                    T[N + _QR, off + j] += gamj.real
+                    T[N + _QI, off + j] += gamj.imag
                     if want_h:
                         zj = fj.conjugate() * zeta
-                        Zr[off + j] += zj.real
-                        Zi[off + j] += zj.imag
+                        T[N + _ZR, off + j] += zj.real
+                        T[N + _ZI, off + j] += zj.imag
                     for k in range(j + 1):  # w2 int Re(conj(dz_j) dz_k)
-                        Md[j, k] += ww * (phj * phn[gi, k] + gj * gvo[k])
+                        T[off + j, off + k] += ww * (
+                            phj * rv[ph0 + k] + gj * T[N + _GV, off + k]
+                        )
         # dense block:
         # Re(conj(A_a) (m0 A_b + c1 B_b) + conj(B_a) (conj(c1) A_b + c2 B_b))
         jh = rv[blk + _HUB_INERTIA]
-        jr = rv[blk + _ROTOR_INERTIA]
+        jhr = jh + rv[blk + _ROTOR_INERTIA]
         c1r, c1i = c1.real, c1.imag
-        for a in range(n_dense):
-            c = a if a <= i else a + shift
-            Pr[c] = m0 * Ar[c] + c1r * Br[c] - c1i * Bi[c]
-            Pi[c] = m0 * Ai[c] + c1r * Bi[c] + c1i * Br[c]
-            Qr[c] = c1r * Ar[c] + c1i * Ai[c] + c2 * Br[c]
-            Qi[c] = c1r * Ai[c] - c1i * Ar[c] + c2 * Bi[c]
+        for a in range(i + 1 + nd):
+            c = a if a <= i else n + (a - i - 1)
+            Ar, Ai = T[N + _AR, c], T[N + _AI, c]
+            Br, Bi = T[N + _BR, c], T[N + _BI, c]
+            T[N + _PR, c] = m0 * Ar + c1r * Br - c1i * Bi
+            T[N + _PI, c] = m0 * Ai + c1r * Bi + c1i * Br
+            T[N + _QR, c] = c1r * Ar + c1i * Ai + c2 * Br
+            T[N + _QI, c] = c1r * Ai - c1i * Ar + c2 * Bi
         # row cb of the lower triangle, columns ca <= cb (both dense)
-        for a in range(n_dense):
-            cb = a if a <= i else a + shift
-            xr, xi, yr, yi = Pr[cb], Pi[cb], Qr[cb], Qi[cb]
-            gr = (jh + jr) * gphi[cb]
-            Mrow = M[cb]
-            _axpy4(Mrow, w_, xr, xi, yr, yi, gr, 0, min(cb, i) + 1)
-            if cb >= n:
-                _axpy4(Mrow, w_, xr, xi, yr, yi, gr, n, cb + 1)
+        for a in range(i + 1 + nd):
+            cb = a if a <= i else n + (a - i - 1)
+            if not sel[cb]:
+                continue
+            xr, xi = T[N + _PR, cb], T[N + _PI, cb]
+            yr, yi = T[N + _QR, cb], T[N + _QI, cb]
+            gp = jhr * T[N + _GPHI, cb]
+            for ca in range(min(a, i) + 1):
+                if sel[ca]:
+                    T[cb, ca] += _re4(T, ca, xr, xi, yr, yi) + gp * T[N + _GPHI, ca]
+            for t in range(a - i):
+                ca = n + t
+                T[cb, ca] += _re4(T, ca, xr, xi, yr, yi) + gp * T[N + _GPHI, ca]
         if jh != 0.0:  # alpha_i0 = Phi_i + y_i'(0) also turns with delta_i
             for j in range(m):
                 bj = jh * rv[bs + j]
-                Mrow = M[off + j]
                 for ca in range(i + 1):
-                    Mrow[ca] += bj * gphi[ca]
-                for ca in range(n, off):
-                    Mrow[ca] += bj * gphi[ca]
+                    T[off + j, ca] += bj * T[N + _GPHI, ca]
+                for t in range(nd):
+                    T[off + j, n + t] += bj * T[N + _GPHI, n + t]
                 for k in range(j + 1):
-                    Mrow[off + k] += bj * rv[bs + k]
+                    T[off + j, off + k] += bj * rv[bs + k]
         # cross block Re(conj(A_a) W f_j + conj(B_a) W gam_j)
         for j in range(m):
             cj = off + j
-            f0 = W * complex(Pr[cj], Pi[cj])
-            f1 = W * complex(Qr[cj], Qi[cj])
+            f0 = W * complex(T[N + _PR, cj], T[N + _PI, cj])
+            f1 = W * complex(T[N + _QR, cj], T[N + _QI, cj])
             f0r, f0i, f1r, f1i = f0.real, f0.imag, f1.real, f1.imag
-            _axpy4(M[cj], w_, f0r, f0i, f1r, f1i, 0.0, 0, i + 1)
-            _axpy4(M[cj], w_, f0r, f0i, f1r, f1i, 0.0, n, off)
+            for ca in range(i + 1):
+                if sel[ca]:
+                    T[cj, ca] += _re4(T, ca, f0r, f0i, f1r, f1i)
+            for t in range(nd):
+                T[cj, n + t] += _re4(T, n + t, f0r, f0i, f1r, f1i)
         if want_h:
             ia0 = m0 * ar + b * c1 + W * Z0  # int a
             ia1 = c1.conjugate() * ar + b * c2 + W * Z1  # int conj(z) a
             i0r, i0i, i1r, i1i = ia0.real, ia0.imag, ia1.real, ia1.imag
-            _axpy4(h, w_, i0r, i0i, i1r, i1i, 0.0, 0, i + 1)
-            _axpy4(h, w_, i0r, i0i, i1r, i1i, 0.0, n, off)
+            for ca in range(i + 1):
+                if sel[ca]:
+                    T[hr, ca] += _re4(T, ca, i0r, i0i, i1r, i1i)
+            for t in range(nd):
+                T[hr, n + t] += _re4(T, n + t, i0r, i0i, i1r, i1i)
             Wc = W.conjugate()
             for j in range(m):
                 cj = off + j
                 iaj = (
-                    complex(Pr[cj], -Pi[cj]) * ar
-                    + b * complex(Qr[cj], -Qi[cj])
-                    + W * complex(Zr[cj], Zi[cj])
+                    complex(T[N + _PR, cj], -T[N + _PI, cj]) * ar
+                    + b * complex(T[N + _QR, cj], -T[N + _QI, cj])
+                    + W * complex(T[N + _ZR, cj], T[N + _ZI, cj])
                 )
-                h[cj] += (Wc * iaj).real
+                T[hr, cj] += (Wc * iaj).real
         if grav != 0.0:
-            for a in range(n_dense):
-                ca = a if a <= i else a + shift
-                g[ca] += grav * Pi[ca]
+            for ca in range(i + 1):
+                T[gr_, ca] += grav * T[N + _PI, ca]
+            for t in range(nd):
+                T[gr_, n + t] += grav * T[N + _PI, n + t]
             for j in range(m):
-                g[off + j] += grav * (wr * Pi[off + j] + wi * Pr[off + j])
+                cj = off + j
+                T[gr_, cj] += grav * (wr * T[N + _PI, cj] + wi * T[N + _PR, cj])
         # frame of link i+1: r_(i+1) = p_i(l_i)
         zlr, zli = zl.real, zl.imag
-        for a in range(n_dense):
-            ca = a if a <= i else a + shift
-            Ar[ca] += zlr * Br[ca] - zli * Bi[ca]
-            Ai[ca] += zlr * Bi[ca] + zli * Br[ca]
+        for a in range(i + 1 + nd):
+            c = a if a <= i else n + (a - i - 1)
+            T[N + _AR, c] += zlr * T[N + _BR, c] - zli * T[N + _BI, c]
+            T[N + _AI, c] += zlr * T[N + _BI, c] + zli * T[N + _BR, c]
         for j in range(m):
-            Ar[off + j] = wr * Dr[off + j] - wi * Di[off + j]
-            Ai[off + j] = wr * Di[off + j] + wi * Dr[off + j]
+            cj = off + j
+            T[N + _AR, cj] = wr * T[N + _DR, cj] - wi * T[N + _DI, cj]
+            T[N + _AI, cj] = wr * T[N + _DI, cj] + wi * T[N + _DR, cj]
         if want_h:
             ar = ar + b * zl + W * zetal
         e = _modal_sum(rv, ts, q, off, m)  # e_i = y_i'(l_i) and its rate
@@ -648,27 +663,28 @@ def _assemble(q, qd, p, M, h, g, want_h, ws):
         if rot:
             E = complex(np.cos(e), np.sin(e))
             for j in range(m):
-                Li[off + j] += rv[ts + j]
+                T[N + _LI, off + j] += rv[ts + j]
             om += 1j * ed
         else:
             E = complex(1.0, e)
-            inv_e = complex(1.0, -e) / (1.0 + e * e)  # 1 / E
-            ie = 1j * inv_e
+            s_e = 1.0 / (1.0 + e * e)
+            inv_e = complex(s_e, -e * s_e)  # 1 / E
+            ier, iei = e * s_e, s_e  # i / E
             for j in range(m):
-                Lr[off + j] += rv[ts + j] * ie.real
-                Li[off + j] += rv[ts + j] * ie.imag
-            om += ed * ie
+                T[N + _LR, off + j] += rv[ts + j] * ier
+                T[N + _LI, off + j] += rv[ts + j] * iei
+            om += ed * complex(ier, iei)
             extra += ed * ed * inv_e * inv_e
         for j in range(m):
-            gphi[off + j] += rv[ts + j]
+            T[N + _GPHI, off + j] += rv[ts + j]
         prod_e *= E
     # payload inertia on alpha_p = Phi_n + y_n'(l_n) (gphi now includes e_n)
     jp = rv[_PAYLOAD_INERTIA]
     if jp != 0.0:
         for a in range(N):
-            ga = jp * gphi[a]
+            ga = jp * T[N + _GPHI, a]
             for bb in range(a + 1):
-                M[a, bb] += ga * gphi[bb]
+                T[a, bb] += ga * T[N + _GPHI, bb]
 
 
 @numba.njit(cache=True)
@@ -680,100 +696,115 @@ def _mirror(M):
             M[a, bb] = M[bb, a]
 
 
-@numba.njit(cache=True, fastmath={"reassoc", "contract"})
-def _applied_forces_into(q, qd, u, h, g, p, rhs):
-    """``rhs = Q u - h - D qd - K q - g`` (N,): the right side of ``M qdd = ...``.
+@numba.njit(**_JIT)
+def _forces_rows(q, qd, u, idx, rv, T):
+    """``b = Q u - h - D qd - K q - g`` (N,): the right side of ``M qdd = ...``.
 
-    ``u`` (n,) acts on the joint angles, the first ``n`` coordinates (shorter: on the
-    first ``len(u)``); ``K`` and ``D`` are any matrices (their non-zeros in ``p``).
+    From and into rows of the work table ``T`` (:func:`_assemble`): ``h``, ``g``
+    (rows ``N + _H``, ``N + _G``) to ``b`` (row ``N + _B``). ``u`` (n,) acts on the
+    joint angles, the first ``n`` coordinates (shorter: on the first ``len(u)``);
+    ``K`` and ``D`` are any matrices (their non-zeros in ``idx``, ``rv``).
     """
-    idx = p.ints
-    rv = p.real
     N = q.shape[0]
+    br = N + _B
     for k in range(N):
-        rhs[k] = -h[k] - g[k]
+        T[br, k] = -T[N + _H, k] - T[N + _G, k]
     for k in range(u.shape[0]):
-        rhs[k] += u[k]
-    nk = idx[_NNZ_K]
-    coo = idx[_COO]
-    kv = idx[_KVAL]
+        T[br, k] += u[k]
+    nk = idx[_NNZ_K] & _NN
+    coo = idx[_COO] & _NN
+    kv = idx[_KVAL] & _NN
     for e in range(nk):
-        rhs[idx[coo + 2 * e]] -= rv[kv + e] * q[idx[coo + 2 * e + 1]]
+        T[br, idx[coo + 2 * e] & _NN] -= rv[kv + e] * q[idx[coo + 2 * e + 1] & _NN]
     coo += 2 * nk
-    dv = idx[_DVAL]
-    for e in range(idx[_NNZ_D]):
-        rhs[idx[coo + 2 * e]] -= rv[dv + e] * qd[idx[coo + 2 * e + 1]]
+    dv = idx[_DVAL] & _NN
+    for e in range(idx[_NNZ_D] & _NN):
+        T[br, idx[coo + 2 * e] & _NN] -= rv[dv + e] * qd[idx[coo + 2 * e + 1] & _NN]
 
 
 @numba.njit(cache=True)
 def _applied_forces(q, qd, u, h, g, params):
-    """:func:`_applied_forces_into`, into a new array (N,)."""
-    rhs = np.empty(q.shape[0])
-    _applied_forces_into(q, qd, u, h, g, params, rhs)
-    return rhs
+    """:func:`_forces_rows` of separate ``h``, ``g`` (N,), into a new array (N,)."""
+    N = q.shape[0]
+    T = np.empty((N + _B + 1, N))
+    T[N + _H] = h
+    T[N + _G] = g
+    _forces_rows(q, qd, u, params.ints, params.real, T)
+    return T[N + _B].copy()
 
 
-@numba.njit(cache=True, fastmath={"reassoc", "contract"})
-def _solve_free_into(M, b, free, out):
+@numba.njit(**_JIT)
+def _solve_rows(T, free, out):
     """``out = qdd`` with ``M_ff qdd_f = b_f`` and ``qdd = 0`` on held coordinates.
 
-    Held coordinates (``free[k]`` False) are constraints: their rows and columns
-    leave the system. Only the lower triangle of ``M`` (N, N, C-contiguous) is read.
-    The free rows and columns are gathered in place into the leading ``nf x nf``
-    block of ``M``'s buffer and factorised there, ``M_ff = L L^T`` (Cholesky by dot
-    products along rows, the reciprocal of ``L_jj`` kept on the diagonal); ``M`` and
-    ``b`` are overwritten, nothing is allocated. All NaN if ``M_ff`` is not positive
-    definite.
+    ``M`` is the first N rows of ``T`` (``N + _B + 1`` or more rows, N), the right
+    side ``b`` its row ``N + _B`` (:func:`_assemble`, :func:`_forces_rows`). Held
+    coordinates (``free[k]`` False) are constraints: their rows and columns leave
+    the system. Only the lower triangle of the free rows and columns of ``M`` is
+    read. They are gathered in place into the leading ``nf x nf`` block and
+    factorised there, ``M_ff = L L^T`` (Cholesky by dot products along rows, two
+    rows at a time, the reciprocal of ``L_jj`` kept on the diagonal); ``T`` is
+    overwritten, nothing is allocated. All NaN if ``M_ff`` is not positive definite.
     """
-    N = b.shape[0]
-    F = M.reshape(N * N)
+    N = T.shape[1]
+    br = N + _B
     nf = 0
     for k in range(N):
         if free[k]:
-            b[nf] = b[k]
+            T[br, nf] = T[br, k]
             nf += 1
     if nf < N:
-        # entry (s, t), t <= s, goes to s nf + t <= r N + c, its source; sources are
-        # read in increasing order, so none is overwritten before it is read
+        # entry (r, c), c <= r, goes to (s, t) with s <= r, t <= c: earlier in the
+        # row-major order, and sources are read in that order, so none is
+        # overwritten before it is read
         s = 0
         for r in range(N):
             if free[r]:
                 t = 0
                 for c in range(r + 1):
                     if free[c]:
-                        F[s * nf + t] = F[r * N + c]
+                        T[s, t] = T[r, c]
                         t += 1
                 s += 1
-    A = F[: nf * nf].reshape((nf, nf))  # 2-D: indices numba knows are >= 0
     for j in range(nf):
-        d = A[j, j]
+        d = T[j, j]
         for k in range(j):
-            d -= A[j, k] * A[j, k]
+            d -= T[j, k] * T[j, k]
         if not d > 0.0:
             for k in range(N):
                 out[k] = np.nan
             return
         inv = 1.0 / np.sqrt(d)
-        A[j, j] = inv
-        for i in range(j + 1, nf):
-            v = A[i, j]
+        T[j, j] = inv
+        i = j + 1
+        while i + 1 < nf:  # two rows at once: independent dot products
+            v0 = T[i, j]
+            v1 = T[i + 1, j]
             for k in range(j):
-                v -= A[i, k] * A[j, k]
-            A[i, j] = v * inv
+                v0 -= T[i, k] * T[j, k]
+                v1 -= T[i + 1, k] * T[j, k]
+            T[i, j] = v0 * inv
+            T[i + 1, j] = v1 * inv
+            i += 2
+        if i < nf:
+            v = T[i, j]
+            for k in range(j):
+                v -= T[i, k] * T[j, k]
+            T[i, j] = v * inv
     for i in range(nf):  # L y = b
-        v = b[i]
+        v = T[br, i]
         for k in range(i):
-            v -= A[i, k] * b[k]
-        b[i] = v * A[i, i]
+            v -= T[i, k] * T[br, k]
+        T[br, i] = v * T[i, i]
     for i in range(nf - 1, -1, -1):  # L^T x = y, by columns of L^T (rows of L)
-        x = b[i] * A[i, i]
-        b[i] = x
+        x = T[br, i] * T[i, i]
+        T[br, i] = x
         for k in range(i):
-            b[k] -= A[i, k] * x
+            T[br, k] -= T[i, k] * x
     s = nf - 1
     for k in range(N - 1, -1, -1):
         if free[k]:
-            out[k] = b[s]
+            out[k] = T[br, s]
             s -= 1
         else:
             out[k] = 0.0
@@ -781,7 +812,11 @@ def _solve_free_into(M, b, free, out):
 
 @numba.njit(cache=True)
 def _solve_free(M, rhs, free):
-    """:func:`_solve_free_into`, into a new array (N,); ``M``, ``rhs`` overwritten."""
-    out = np.empty(rhs.shape[0])
-    _solve_free_into(M, rhs, free, out)
+    """:func:`_solve_rows` of ``M`` (N, N) and ``rhs`` (N,), into a new array (N,)."""
+    N = rhs.shape[0]
+    T = np.empty((N + _B + 1, N))
+    T[:N] = M
+    T[N + _B] = rhs
+    out = np.empty(N)
+    _solve_rows(T, free, out)
     return out
