@@ -146,7 +146,7 @@ def forward_dynamics(q, qd, u, free, params):
     return out
 
 
-@_cached_inline
+@_cached
 def forward_dynamics_into(q, qd, u, free, params, out):
     """:func:`forward_dynamics` written into ``out`` (N,), with one allocation.
 

@@ -373,10 +373,8 @@ def _modal_sum(rv, start, x, off, m):
 #: ``conj(c1) A + c2 B``, on ``delta_i`` ``f_j = int dz_j`` and ``gam_j = int conj(z)
 #: dz_j``; ``Z`` on ``delta_i`` ``int conj(dz_j) zeta``; ``D = dz_j(l_i)``; ``GPHI =
 #: dPhi_i/dq``; ``GV = (G_i(x) delta_i)_j`` at a node).
-(_H, _G, _B, _AR, _AI, _LR, _LI, _BR, _BI, _PR, _PI, _QR, _QI, _ZR, _ZI, _DR, _DI) = (
-    range(17)
-)
-_GPHI, _GV = 17, 18
+(_H, _G, _B, _AR, _AI, _LR, _LI, _PR, _PI, _QR, _QI, _ZR, _ZI) = range(13)
+_F0R, _F0I, _F1R, _F1I, _GPHI, _GV = range(13, 19)
 #: Rows of the work table beyond ``M``'s.
 ROWS = 19
 #: All bits but the sign: ``k & _NN`` is ``k`` for the (non-negative) layout integers,
@@ -387,14 +385,14 @@ _JIT = {"cache": True, "error_model": "numpy", "fastmath": {"reassoc", "contract
 
 
 @numba.njit(cache=True, inline="always")
-def _re4(T, c, xr, xi, zr, zi):
-    """``Re(conj(A_c) x + conj(B_c) z)`` of column ``c`` of the work table ``T``."""
+def _re4(T, c, ar, ai, br, bi):
+    """``Re(conj(a) P_c + conj(b) Q_c)`` of column ``c`` of the work table ``T``."""
     N = T.shape[1]
     return (
-        T[N + _AR, c] * xr
-        + T[N + _AI, c] * xi
-        + T[N + _BR, c] * zr
-        + T[N + _BI, c] * zi
+        T[N + _PR, c] * ar
+        + T[N + _PI, c] * ai
+        + T[N + _QR, c] * br
+        + T[N + _QI, c] * bi
     )
 
 
@@ -448,14 +446,6 @@ def _assemble(q, qd, idx, rv, T, sel, want_h):
         # dense columns of link i (where A and B live): theta_1..theta_i (those in
         # sel), then the nd columns delta_1..delta_(i-1), [n, off); delta_i: off + j
         nd = off - n
-        for c in range(i + 1):
-            if sel[c]:
-                T[N + _BR, c] = wr * T[N + _LR, c] - wi * T[N + _LI, c]
-                T[N + _BI, c] = wr * T[N + _LI, c] + wi * T[N + _LR, c]
-        for t in range(nd):
-            c = n + t
-            T[N + _BR, c] = wr * T[N + _LR, c] - wi * T[N + _LI, c]
-            T[N + _BI, c] = wr * T[N + _LI, c] + wi * T[N + _LR, c]
         # tip of the link: z(l), dz_j(l), zeta(l) = 2 om zdot(l) + zddot(l)
         L = rv[blk + _L]
         yl = 0.0
@@ -463,6 +453,8 @@ def _assemble(q, qd, idx, rv, T, sel, want_h):
         sl = 0.0
         sdl = 0.0
         sddl = 0.0
+        e = 0.0  # e_i = y_i'(l_i) and its rate
+        ed = 0.0
         for j in range(m):
             gj = 0.0
             gdj = 0.0
@@ -475,8 +467,11 @@ def _assemble(q, qd, idx, rv, T, sel, want_h):
             sl += q[off + j] * gj
             sdl += qd[off + j] * gj
             sddl += qd[off + j] * gdj
-            T[N + _DR, off + j] = -gj
-            T[N + _DI, off + j] = rv[tv + j]
+            e += rv[ts + j] * q[off + j]
+            ed += rv[ts + j] * qd[off + j]
+            # A of link i+1 at delta_i: W dz_j(l_i) (not read in link i)
+            T[N + _AR, off + j] = -wr * gj - wi * rv[tv + j]
+            T[N + _AI, off + j] = wr * rv[tv + j] - wi * gj
         zl = complex(L - 0.5 * sl, yl)
         zetal = om2 * complex(-sdl, ydl) - sddl
         if not fs:  # z = x + i y, linear in delta: closed forms of the Gram block
@@ -573,110 +568,97 @@ def _assemble(q, qd, idx, rv, T, sel, want_h):
                         T[off + j, off + k] += ww * (
                             phj * rv[ph0 + k] + gj * T[N + _GV, off + k]
                         )
-        # dense block:
-        # Re(conj(A_a) (m0 A_b + c1 B_b) + conj(B_a) (conj(c1) A_b + c2 B_b))
         jh = rv[blk + _HUB_INERTIA]
         jhr = jh + rv[blk + _ROTOR_INERTIA]
-        c1r, c1i = c1.real, c1.imag
-        for a in range(i + 1 + nd):
-            c = a if a <= i else n + (a - i - 1)
-            Ar, Ai = T[N + _AR, c], T[N + _AI, c]
-            Br, Bi = T[N + _BR, c], T[N + _BI, c]
-            T[N + _PR, c] = m0 * Ar + c1r * Br - c1i * Bi
-            T[N + _PI, c] = m0 * Ai + c1r * Bi + c1i * Br
-            T[N + _QR, c] = c1r * Ar + c1i * Ai + c2 * Br
-            T[N + _QI, c] = c1r * Ai - c1i * Ar + c2 * Bi
-        # row cb of the lower triangle, columns ca <= cb (both dense)
-        for a in range(i + 1 + nd):
-            cb = a if a <= i else n + (a - i - 1)
-            if not sel[cb]:
-                continue
-            xr, xi = T[N + _PR, cb], T[N + _PI, cb]
-            yr, yi = T[N + _QR, cb], T[N + _QI, cb]
-            gp = jhr * T[N + _GPHI, cb]
-            for ca in range(min(a, i) + 1):
-                if sel[ca]:
-                    T[cb, ca] += _re4(T, ca, xr, xi, yr, yi) + gp * T[N + _GPHI, ca]
-            for t in range(a - i):
-                ca = n + t
-                T[cb, ca] += _re4(T, ca, xr, xi, yr, yi) + gp * T[N + _GPHI, ca]
-        if jh != 0.0:  # alpha_i0 = Phi_i + y_i'(0) also turns with delta_i
-            for j in range(m):
-                bj = jh * rv[bs + j]
-                for ca in range(i + 1):
-                    T[off + j, ca] += bj * T[N + _GPHI, ca]
-                for t in range(nd):
-                    T[off + j, n + t] += bj * T[N + _GPHI, n + t]
-                for k in range(j + 1):
-                    T[off + j, off + k] += bj * rv[bs + k]
-        # cross block Re(conj(A_a) W f_j + conj(B_a) W gam_j)
+        if want_h:
+            ia0 = m0 * ar + b * c1 + W * Z0  # int a
+            ia1 = c1.conjugate() * ar + b * c2 + W * Z1  # int conj(z) a
+        else:
+            ia0 = 0j
+            ia1 = 0j
+        i0r, i0i, i1r, i1i = ia0.real, ia0.imag, ia1.real, ia1.imag
+        s_e = 1.0
+        if rot:  # E_i = exp(i e_i): L_(i+1) = L_i + i de_i/dq
+            lr, li = 0.0, 1.0
+        else:  # E_i = 1 + i e_i: L_(i+1) = L_i + i de_i/dq / E_i
+            s_e = 1.0 / (1.0 + e * e)
+            lr, li = e * s_e, s_e
+        # the columns delta_i: W f_j, W gam_j (F rows, for the cross block), the hub
+        # inertia's own block, h, g, and the frame quantities of link i+1
+        Wc = W.conjugate()
         for j in range(m):
             cj = off + j
             f0 = W * complex(T[N + _PR, cj], T[N + _PI, cj])
             f1 = W * complex(T[N + _QR, cj], T[N + _QI, cj])
-            f0r, f0i, f1r, f1i = f0.real, f0.imag, f1.real, f1.imag
-            for ca in range(i + 1):
-                if sel[ca]:
-                    T[cj, ca] += _re4(T, ca, f0r, f0i, f1r, f1i)
-            for t in range(nd):
-                T[cj, n + t] += _re4(T, n + t, f0r, f0i, f1r, f1i)
-        if want_h:
-            ia0 = m0 * ar + b * c1 + W * Z0  # int a
-            ia1 = c1.conjugate() * ar + b * c2 + W * Z1  # int conj(z) a
-            i0r, i0i, i1r, i1i = ia0.real, ia0.imag, ia1.real, ia1.imag
-            for ca in range(i + 1):
-                if sel[ca]:
-                    T[hr, ca] += _re4(T, ca, i0r, i0i, i1r, i1i)
-            for t in range(nd):
-                T[hr, n + t] += _re4(T, n + t, i0r, i0i, i1r, i1i)
-            Wc = W.conjugate()
-            for j in range(m):
-                cj = off + j
+            T[N + _F0R, cj] = f0.real
+            T[N + _F0I, cj] = f0.imag
+            T[N + _F1R, cj] = f1.real
+            T[N + _F1I, cj] = f1.imag
+            if jh != 0.0:  # alpha_i0 = Phi_i + y_i'(0) also turns with delta_i
+                bj = jh * rv[bs + j]
+                for k in range(j + 1):
+                    T[cj, off + k] += bj * rv[bs + k]
+            if want_h:
                 iaj = (
                     complex(T[N + _PR, cj], -T[N + _PI, cj]) * ar
                     + b * complex(T[N + _QR, cj], -T[N + _QI, cj])
                     + W * complex(T[N + _ZR, cj], T[N + _ZI, cj])
                 )
                 T[hr, cj] += (Wc * iaj).real
-        if grav != 0.0:
-            for ca in range(i + 1):
-                T[gr_, ca] += grav * T[N + _PI, ca]
-            for t in range(nd):
-                T[gr_, n + t] += grav * T[N + _PI, n + t]
-            for j in range(m):
-                cj = off + j
-                T[gr_, cj] += grav * (wr * T[N + _PI, cj] + wi * T[N + _PR, cj])
-        # frame of link i+1: r_(i+1) = p_i(l_i)
+            T[gr_, cj] += grav * (wr * T[N + _PI, cj] + wi * T[N + _PR, cj])
+            T[N + _LR, cj] += rv[ts + j] * lr
+            T[N + _LI, cj] += rv[ts + j] * li
+            T[N + _GPHI, cj] += rv[ts + j]
+        # one pass over the dense columns c (theta_1..theta_i in sel, then delta_1..
+        # delta_(i-1)): B, P, Q at c; row c of the dense block, by the symmetry of
+        # Re(v_a^H C v_b) (C = [[m0, c1], [conj(c1), c2]]) from A_c, B_c and the
+        # P, Q of the columns ca <= c; the cross block's column c
+        # Re(conj(A_c) W f_j + conj(B_c) W gam_j); h and g at c; then A_c of link
+        # i+1 (r_(i+1) = p_i(l_i)), no longer read in link i
+        c1r, c1i = c1.real, c1.imag
         zlr, zli = zl.real, zl.imag
         for a in range(i + 1 + nd):
             c = a if a <= i else n + (a - i - 1)
-            T[N + _AR, c] += zlr * T[N + _BR, c] - zli * T[N + _BI, c]
-            T[N + _AI, c] += zlr * T[N + _BI, c] + zli * T[N + _BR, c]
-        for j in range(m):
-            cj = off + j
-            T[N + _AR, cj] = wr * T[N + _DR, cj] - wi * T[N + _DI, cj]
-            T[N + _AI, cj] = wr * T[N + _DI, cj] + wi * T[N + _DR, cj]
+            if not sel[c]:
+                continue
+            Ar, Ai = T[N + _AR, c], T[N + _AI, c]
+            Br = wr * T[N + _LR, c] - wi * T[N + _LI, c]
+            Bi = wr * T[N + _LI, c] + wi * T[N + _LR, c]
+            T[N + _PR, c] = m0 * Ar + c1r * Br - c1i * Bi
+            T[N + _PI, c] = m0 * Ai + c1r * Bi + c1i * Br
+            T[N + _QR, c] = c1r * Ar + c1i * Ai + c2 * Br
+            T[N + _QI, c] = c1r * Ai - c1i * Ar + c2 * Bi
+            gc = T[N + _GPHI, c]
+            gp = jhr * gc
+            for ca in range(min(a, i) + 1):
+                if sel[ca]:
+                    T[c, ca] += _re4(T, ca, Ar, Ai, Br, Bi) + gp * T[N + _GPHI, ca]
+            for t in range(a - i):
+                ca = n + t
+                T[c, ca] += _re4(T, ca, Ar, Ai, Br, Bi) + gp * T[N + _GPHI, ca]
+            for j in range(m):
+                cj = off + j
+                T[cj, c] += (
+                    Ar * T[N + _F0R, cj]
+                    + Ai * T[N + _F0I, cj]
+                    + Br * T[N + _F1R, cj]
+                    + Bi * T[N + _F1I, cj]
+                    + jh * rv[bs + j] * gc
+                )
+            T[hr, c] += Ar * i0r + Ai * i0i + Br * i1r + Bi * i1i
+            T[gr_, c] += grav * T[N + _PI, c]
+            T[N + _AR, c] = Ar + zlr * Br - zli * Bi
+            T[N + _AI, c] = Ai + zlr * Bi + zli * Br
         if want_h:
             ar = ar + b * zl + W * zetal
-        e = _modal_sum(rv, ts, q, off, m)  # e_i = y_i'(l_i) and its rate
-        ed = _modal_sum(rv, ts, qd, off, m)
         if rot:
             E = complex(np.cos(e), np.sin(e))
-            for j in range(m):
-                T[N + _LI, off + j] += rv[ts + j]
             om += 1j * ed
         else:
             E = complex(1.0, e)
-            s_e = 1.0 / (1.0 + e * e)
             inv_e = complex(s_e, -e * s_e)  # 1 / E
-            ier, iei = e * s_e, s_e  # i / E
-            for j in range(m):
-                T[N + _LR, off + j] += rv[ts + j] * ier
-                T[N + _LI, off + j] += rv[ts + j] * iei
-            om += ed * complex(ier, iei)
+            om += ed * complex(lr, li)
             extra += ed * ed * inv_e * inv_e
-        for j in range(m):
-            T[N + _GPHI, off + j] += rv[ts + j]
         prod_e *= E
     # payload inertia on alpha_p = Phi_n + y_n'(l_n) (gphi now includes e_n)
     jp = rv[_PAYLOAD_INERTIA]
@@ -766,14 +748,15 @@ def _solve_rows(T, free, out):
                         T[s, t] = T[r, c]
                         t += 1
                 s += 1
+    # one exit (no early return): numba then keeps no references to the arguments
+    pd = True
     for j in range(nf):
         d = T[j, j]
         for k in range(j):
             d -= T[j, k] * T[j, k]
         if not d > 0.0:
-            for k in range(N):
-                out[k] = np.nan
-            return
+            pd = False
+            break
         inv = 1.0 / np.sqrt(d)
         T[j, j] = inv
         i = j + 1
@@ -791,19 +774,22 @@ def _solve_rows(T, free, out):
             for k in range(j):
                 v -= T[i, k] * T[j, k]
             T[i, j] = v * inv
-    for i in range(nf):  # L y = b
-        v = T[br, i]
-        for k in range(i):
-            v -= T[i, k] * T[br, k]
-        T[br, i] = v * T[i, i]
-    for i in range(nf - 1, -1, -1):  # L^T x = y, by columns of L^T (rows of L)
-        x = T[br, i] * T[i, i]
-        T[br, i] = x
-        for k in range(i):
-            T[br, k] -= T[i, k] * x
+    if pd:
+        for i in range(nf):  # L y = b
+            v = T[br, i]
+            for k in range(i):
+                v -= T[i, k] * T[br, k]
+            T[br, i] = v * T[i, i]
+        for i in range(nf - 1, -1, -1):  # L^T x = y, by columns of L^T (rows of L)
+            x = T[br, i] * T[i, i]
+            T[br, i] = x
+            for k in range(i):
+                T[br, k] -= T[i, k] * x
     s = nf - 1
     for k in range(N - 1, -1, -1):
-        if free[k]:
+        if not pd:
+            out[k] = np.nan
+        elif free[k]:
             out[k] = T[br, s]
             s -= 1
         else:
@@ -820,3 +806,4 @@ def _solve_free(M, rhs, free):
     out = np.empty(N)
     _solve_rows(T, free, out)
     return out
+
