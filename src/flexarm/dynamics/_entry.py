@@ -150,12 +150,14 @@ def forward_dynamics(q, qd, u, free, params):
 def forward_dynamics_into(q, qd, u, free, params, out):
     """:func:`forward_dynamics` written into ``out`` (N,), with one allocation.
 
-    The same equations and arguments (``out`` receives ``qdd`` [rad/s^2, m/s^2]);
-    ``M``, ``h``, ``g``, the right side and the assembler's workspace are rows of one
-    allocation, only the free rows and columns are assembled (held shafts are
-    skipped), the free block is factorised in place, and ``q``, ``qd``, ``out`` may
-    be views (slices of the integrator's state): no copies, no index arrays. The
-    lean kernel of the integrators (inlined into their stages).
+    The same equations and arguments (``out`` receives ``qdd`` [rad/s^2, m/s^2]).
+    ``M``, ``h``, ``g``, the right side and the assembler's workspace are rows of
+    one work table (``_kernels.ROWS``), only the free rows and columns are assembled
+    (held shafts are skipped), the free block is factorised in place, and ``q``,
+    ``qd``, ``out`` may be views (slices of the integrator's state): no copies, no
+    index arrays, no array views. The lean kernel of the integrators; a plain call
+    (inlining it gains nothing: numba keeps the reference counts of its arguments
+    either way, MODEL.md §4 for the equations).
     """
     idx = params.ints
     rv = params.real

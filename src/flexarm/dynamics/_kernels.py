@@ -47,7 +47,7 @@ it); the cost is ``O(n N^2)`` plus ``O(nodes m^2)`` per link with foreshortening
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -368,32 +368,34 @@ def _modal_sum(rv, start, x, off, m):
 
 #: Rows of the work table ``T`` (``N + ROWS``, N) of the kernels, after ``M``'s N rows:
 #: ``h``, ``g``, the right side ``b``, then :func:`_assemble`'s per-column complex
-#: quantities as real and imaginary rows (``A = dr_i/dq``, ``L = (dW_i/dq) / W_i``,
-#: ``B = dW_i/dq``; ``P``, ``Q`` on the dense columns ``m0 A + c1 B`` and
-#: ``conj(c1) A + c2 B``, on ``delta_i`` ``f_j = int dz_j`` and ``gam_j = int conj(z)
-#: dz_j``; ``Z`` on ``delta_i`` ``int conj(dz_j) zeta``; ``D = dz_j(l_i)``; ``GPHI =
-#: dPhi_i/dq``; ``GV = (G_i(x) delta_i)_j`` at a node).
-(_H, _G, _B, _AR, _AI, _LR, _LI, _PR, _PI, _QR, _QI, _ZR, _ZI) = range(13)
-_F0R, _F0I, _F1R, _F1I, _GPHI, _GV = range(13, 19)
-#: Rows of the work table beyond ``M``'s.
-ROWS = 19
+#: quantities as real and imaginary rows: ``A = dr_i/dq`` (twice: link i's, and link
+#: i+1's being built), ``L = (dW_i/dq) / W_i``, ``B = dW_i/dq``; on ``delta_i``
+#: ``P + iP' = f_j = int dz_j``, ``Q + iQ' = gam_j = int conj(z) dz_j``, ``Z = int
+#: conj(dz_j) zeta`` and ``F = W f_j, W gam_j``; ``GPHI = dPhi_i/dq``; ``GV = (G_i(x)
+#: delta_i)_j`` at a node.
+(_H, _G, _B, _AR, _AI, _AR2, _AI2, _LR, _LI, _BR, _BI, _PR, _PI, _QR, _QI) = range(15)
+_ZR, _ZI, _F0R, _F0I, _F1R, _F1I, _GPHI, _GV = range(15, 23)
+#: Rows of the work table beyond ``M``'s (``A`` twice: link i's and link i+1's).
+ROWS = 23
 #: All bits but the sign: ``k & _NN`` is ``k`` for the (non-negative) layout integers,
 #: and tells LLVM so, which then drops numba's negative-index wraparound.
 _NN = 0x7FFFFFFFFFFFFFFF
 
-_JIT = {"cache": True, "error_model": "numpy", "fastmath": {"reassoc", "contract"}}
+#: The options of the hot kernels: ``error_model="numpy"`` drops the zero-division
+#: tests (IEEE results instead); ``reassoc``/``contract`` keep NaN and inf semantics.
+_JIT: dict[str, Any] = {
+    "cache": True,
+    "error_model": "numpy",
+    "fastmath": {"reassoc", "contract"},
+}
 
 
 @numba.njit(cache=True, inline="always")
-def _re4(T, c, ar, ai, br, bi):
-    """``Re(conj(a) P_c + conj(b) Q_c)`` of column ``c`` of the work table ``T``."""
+def _re4(T, ra, c, xr, xi, zr, zi):
+    """``Re(conj(A_c) x + conj(B_c) z)`` of column ``c`` of the work table ``T``,
+    ``A`` in rows ``ra``, ``ra + 1``."""
     N = T.shape[1]
-    return (
-        T[N + _PR, c] * ar
-        + T[N + _PI, c] * ai
-        + T[N + _QR, c] * br
-        + T[N + _QI, c] * bi
-    )
+    return T[ra, c] * xr + T[ra + 1, c] * xi + T[N + _BR, c] * zr + T[N + _BI, c] * zi
 
 
 @numba.njit(**_JIT)
@@ -434,6 +436,8 @@ def _assemble(q, qd, idx, rv, T, sel, want_h):
         tg = bs + m  # tip_gram (m, m)
         gb = tg + m * m  # Gram block (m + 2, m + 2)
         r = m + 2
+        ra = N + (_AR2 if i & 1 else _AR)  # rows of A of link i, of link i+1
+        rn = N + (_AR if i & 1 else _AR2)
         theta_sum += q[i]
         T[N + _LI, i] += 1.0
         om += 1j * qd[i]
@@ -470,8 +474,8 @@ def _assemble(q, qd, idx, rv, T, sel, want_h):
             e += rv[ts + j] * q[off + j]
             ed += rv[ts + j] * qd[off + j]
             # A of link i+1 at delta_i: W dz_j(l_i) (not read in link i)
-            T[N + _AR, off + j] = -wr * gj - wi * rv[tv + j]
-            T[N + _AI, off + j] = wr * rv[tv + j] - wi * gj
+            T[rn, off + j] = -wr * gj - wi * rv[tv + j]
+            T[rn + 1, off + j] = wr * rv[tv + j] - wi * gj
         zl = complex(L - 0.5 * sl, yl)
         zetal = om2 * complex(-sdl, ydl) - sddl
         if not fs:  # z = x + i y, linear in delta: closed forms of the Gram block
@@ -610,45 +614,47 @@ def _assemble(q, qd, idx, rv, T, sel, want_h):
             T[N + _LI, cj] += rv[ts + j] * li
             T[N + _GPHI, cj] += rv[ts + j]
         # one pass over the dense columns c (theta_1..theta_i in sel, then delta_1..
-        # delta_(i-1)): B, P, Q at c; row c of the dense block, by the symmetry of
-        # Re(v_a^H C v_b) (C = [[m0, c1], [conj(c1), c2]]) from A_c, B_c and the
-        # P, Q of the columns ca <= c; the cross block's column c
-        # Re(conj(A_c) W f_j + conj(B_c) W gam_j); h and g at c; then A_c of link
-        # i+1 (r_(i+1) = p_i(l_i)), no longer read in link i
+        # delta_(i-1)): B, P, Q at c; row c of the dense block, columns ca <= c,
+        # Re(conj(A_ca) P_c + conj(B_ca) Q_c); the cross block's column c
+        # Re(conj(A_c) W f_j + conj(B_c) W gam_j); h and g at c; A_c of link i+1
+        # (r_(i+1) = p_i(l_i)) into the other rows of A
         c1r, c1i = c1.real, c1.imag
         zlr, zli = zl.real, zl.imag
         for a in range(i + 1 + nd):
             c = a if a <= i else n + (a - i - 1)
             if not sel[c]:
                 continue
-            Ar, Ai = T[N + _AR, c], T[N + _AI, c]
+            Ar, Ai = T[ra, c], T[ra + 1, c]
             Br = wr * T[N + _LR, c] - wi * T[N + _LI, c]
             Bi = wr * T[N + _LI, c] + wi * T[N + _LR, c]
-            T[N + _PR, c] = m0 * Ar + c1r * Br - c1i * Bi
-            T[N + _PI, c] = m0 * Ai + c1r * Bi + c1i * Br
-            T[N + _QR, c] = c1r * Ar + c1i * Ai + c2 * Br
-            T[N + _QI, c] = c1r * Ai - c1i * Ar + c2 * Bi
+            T[N + _BR, c] = Br
+            T[N + _BI, c] = Bi
+            xr = m0 * Ar + c1r * Br - c1i * Bi
+            xi = m0 * Ai + c1r * Bi + c1i * Br
+            yr = c1r * Ar + c1i * Ai + c2 * Br
+            yi = c1r * Ai - c1i * Ar + c2 * Bi
             gc = T[N + _GPHI, c]
             gp = jhr * gc
             for ca in range(min(a, i) + 1):
                 if sel[ca]:
-                    T[c, ca] += _re4(T, ca, Ar, Ai, Br, Bi) + gp * T[N + _GPHI, ca]
+                    T[c, ca] += _re4(T, ra, ca, xr, xi, yr, yi) + gp * T[N + _GPHI, ca]
             for t in range(a - i):
                 ca = n + t
-                T[c, ca] += _re4(T, ca, Ar, Ai, Br, Bi) + gp * T[N + _GPHI, ca]
+                T[c, ca] += _re4(T, ra, ca, xr, xi, yr, yi) + gp * T[N + _GPHI, ca]
             for j in range(m):
                 cj = off + j
+                if jh != 0.0:  # alpha_i0 = Phi_i + y_i'(0) also turns with delta_i
+                    T[cj, c] += jh * rv[bs + j] * gc
                 T[cj, c] += (
                     Ar * T[N + _F0R, cj]
                     + Ai * T[N + _F0I, cj]
                     + Br * T[N + _F1R, cj]
                     + Bi * T[N + _F1I, cj]
-                    + jh * rv[bs + j] * gc
                 )
             T[hr, c] += Ar * i0r + Ai * i0i + Br * i1r + Bi * i1i
-            T[gr_, c] += grav * T[N + _PI, c]
-            T[N + _AR, c] = Ar + zlr * Br - zli * Bi
-            T[N + _AI, c] = Ai + zlr * Bi + zli * Br
+            T[gr_, c] += grav * xi
+            T[rn, c] = Ar + zlr * Br - zli * Bi
+            T[rn + 1, c] = Ai + zlr * Bi + zli * Br
         if want_h:
             ar = ar + b * zl + W * zetal
         if rot:
@@ -738,15 +744,21 @@ def _solve_rows(T, free, out):
     if nf < N:
         # entry (r, c), c <= r, goes to (s, t) with s <= r, t <= c: earlier in the
         # row-major order, and sources are read in that order, so none is
-        # overwritten before it is read
+        # overwritten before it is read. The free tail [k0, N) (the modal
+        # coordinates of held shafts) is copied without tests.
+        k0 = N
+        while k0 > 0 and free[k0 - 1]:
+            k0 -= 1
         s = 0
         for r in range(N):
             if free[r]:
                 t = 0
-                for c in range(r + 1):
+                for c in range(min(r + 1, k0)):
                     if free[c]:
                         T[s, t] = T[r, c]
                         t += 1
+                for c in range(r + 1 - min(r + 1, k0)):
+                    T[s, t + c] = T[r, k0 + c]
                 s += 1
     # one exit (no early return): numba then keeps no references to the arguments
     pd = True
@@ -806,4 +818,3 @@ def _solve_free(M, rhs, free):
     out = np.empty(N)
     _solve_rows(T, free, out)
     return out
-
