@@ -192,3 +192,29 @@ def test_not_positive_definite_gives_nan():
     zero, free = np.zeros(N), np.ones(N, bool)
     assert np.all(np.isnan(_entry.forward_dynamics(zero, zero, np.zeros(2), free, bad)))
     assert not math.isnan(model.forward_dynamics(zero, zero)[0])
+
+
+@pytest.mark.parametrize("kin", sorted(KINEMATICS))
+def test_partial_masks_match_the_solve_of_the_whole_mass_matrix(kin):
+    # the lean kernel assembles only the free columns (held shafts skipped); second
+    # method: the whole M, h, g of model_terms and NumPy's LAPACK solve of the free
+    # block, for one shaft held, a held modal coordinate, and both (MODEL.md §4, §7)
+    arm, basis = ARMS["3 links, modes (1, 1, 3), gravity"]
+    model = assemble_model(arm, kinematics=kin, basis=basis, damping="paper")
+    p, N, n = model.kernel_params, model.n_q, model.n_links
+    q, qd = random_state(5, N, n)
+    u = np.array([0.3, -0.2, 0.1])  # [N m]
+    M, h, g = _entry.model_terms(q, qd, p)
+    rhs = _kernels._applied_forces(q, qd, u, h, g, p)
+    for held in ((False, True, False), (True, False, True)):
+        for modal in (None, n + 1):
+            free = model.free_mask(held)
+            if modal is not None:
+                free[modal] = False
+            want = np.zeros(N)
+            want[free] = np.linalg.solve(M[np.ix_(free, free)], rhs[free])
+            got = _entry.forward_dynamics(q, qd, u, free, p)
+            assert max_relative_error(got, want) < 1e-12
+            out = np.empty(N)
+            _entry.forward_dynamics_into(q, qd, u, free, p, out)
+            np.testing.assert_array_equal(out, got)
