@@ -35,6 +35,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 
 from flexarm._typing import FloatArray
@@ -113,7 +114,9 @@ def _dop853_chunk(
     if state[10] != 0.0:
         i_next = int(state[2])
         while i_next < n_t and t_eval[i_next] < state[0]:
-            _dense_sample(out, i_next, t_eval[i_next], state[8], state[9], y_old, F)
+            _dense_sample(
+                out, i_next, t_eval[i_next], state[8], state[9], y_old, F, data
+            )
             i_next += 1
         state[2] = i_next
     t, h_abs, i_next, seg, nfev, n_acc, n_rej = _driver.resume(
@@ -123,6 +126,7 @@ def _dop853_chunk(
     K = np.empty((_N_STAGES_EXTENDED, n))
     y_new = np.empty(n)
     ytmp = np.empty(n)
+    y_end = np.empty(n)  # y_new in the next step's frame (_frame_end)
     t_old = state[8]
     h_old = state[9]
     dense = state[10]
@@ -187,7 +191,10 @@ def _dop853_chunk(
         if status != 0:
             break
         n_acc += 1
-        if _driver.exceeds(y_new, y_limit):
+        for k in range(n):
+            y_end[k] = y_new[k]
+        _frame_end(h, y_end, data)
+        if _driver.exceeds(y_end, y_limit):
             status = -4
             break
         # dense output for all samples strictly inside (t, t_new), past i_stop too
@@ -211,8 +218,9 @@ def _dop853_chunk(
                     F[3 + p, k] = h * acc
                 y_old[k] = y[k]
             while i_next < n_t and t_eval[i_next] < t_new:
-                _dense_sample(out, i_next, t_eval[i_next], t, h, y, F)
+                _dense_sample(out, i_next, t_eval[i_next], t, h, y, F, data)
                 i_next += 1
+        _frame_step(t_new, h, y_new, K[_N_STAGES], data)
         t = t_new
         i_next, seg, status, n_f = _advance(
             t, y, f, y_new, K[_N_STAGES], out, t_eval, i_next, stops, seg, data
@@ -228,9 +236,10 @@ def _dop853_chunk(
     state[10] = dense
 
 
-def _dense_sample(out, i, t_sample, t, h, y, F):  # pragma: no cover - compiled
+def _dense_sample(out, i, t_sample, t, h, y, F, data):  # pragma: no cover - compiled
     """``out[i] = y(t_sample)`` from the dense output ``F`` (7, n) of the step ``h``
-    from ``(t, y)`` (Hairer's DOP853 continuous extension, order 7)."""
+    from ``(t, y)`` (Hairer's DOP853 continuous extension, order 7), then out of the
+    step's frame (``_frame_sample``; ``data`` of the right-hand side)."""
     x = (t_sample - t) / h
     for k in range(y.shape[0]):
         v = 0.0
@@ -241,6 +250,7 @@ def _dense_sample(out, i, t_sample, t, h, y, F):  # pragma: no cover - compiled
             else:
                 v *= 1.0 - x
         out[i, k] = y[k] + v
+    _frame_sample(out, i, t_sample - t, data)
 
 
 def _stages(K, first, last, t, h, y, ytmp, seg, data, A, C):  # pragma: no cover
@@ -282,6 +292,29 @@ def _rhs(t, y, seg, data, out):  # pragma: no cover - placeholder, replaced per 
     raise NotImplementedError
 
 
+@numba.njit(cache=True)
+def _frame_step(t_new, h, y_new, f_new, data):  # pragma: no cover - compiled
+    """The frame hook after an accepted step ``h`` to ``t_new`` (none: a no-op).
+
+    A method whose variables are taken in a frame based at each step's start (a
+    Lawson method, :mod:`flexarm.simulation.modal`) maps the step's end state
+    ``y_new`` and derivative ``f_new`` (n,) into the next step's frame here
+    (:func:`make_integrator`, ``frame``).
+    """
+
+
+@numba.njit(cache=True)
+def _frame_end(h, y_end, data):  # pragma: no cover - compiled
+    """The frame hook of an accepted step ``h``: ``y_end``, a copy of its end state,
+    mapped into the next step's frame for the divergence check (none: a no-op)."""
+
+
+@numba.njit(cache=True)
+def _frame_sample(out, i, tau, data):  # pragma: no cover - compiled
+    """The frame hook of the dense sample ``out[i]``, ``tau`` [s] past its step's
+    start (none: a no-op; see :func:`_frame_step`)."""
+
+
 class Dop853Integrator(_driver.Integrator):
     """The compiled DOP853 integrator for one right-hand side.
 
@@ -311,6 +344,7 @@ def make_integrator(
     *,
     cache: bool = False,
     depends: Sequence[str] = (),
+    frame: tuple[Callable[..., Any], ...] | None = None,
 ) -> Dop853Integrator:
     """Compile the DOP853 integrator around a jitted right-hand side.
 
@@ -326,14 +360,23 @@ def make_integrator(
         machine code (numba itself only watches the file of the cached function).
     depends : sequence of str
         Source files ``rhs`` calls into (for the cache key).
+    frame : (frame_step, frame_end, frame_sample), optional
+        Jitted hooks of a method whose variables live in a frame based at each
+        step's start (signatures of ``_frame_step``, ``_frame_end`` and
+        ``_frame_sample``; their
+        module belongs in ``depends``); default none: plain DOP853.
 
     Returns
     -------
     Dop853Integrator
         Reused for the same ``rhs``.
     """
+    namespace = _NAMESPACE
+    if frame is not None:
+        hooks = ("_frame_step", "_frame_end", "_frame_sample")
+        namespace = {**_NAMESPACE, **dict(zip(hooks, frame, strict=True))}
     integrator: Dop853Integrator = _driver.compiled_method(
-        Dop853Integrator, rhs, _NAMESPACE, _COMPILED_NAMES, inline=_INLINE, cache=cache,
+        Dop853Integrator, rhs, namespace, _COMPILED_NAMES, inline=_INLINE, cache=cache,
         depends=depends,
     )  # fmt: skip
     return integrator

@@ -52,70 +52,119 @@ __all__ = ["ModalBasis", "ModalIntegrator", "modal_basis", "modal_integrator"]
 
 
 # ---------------------------------------------------------------- compiled parts
-def modal_rhs(t, v, seg, data, out):  # pragma: no cover - compiled
-    """``dv/dt`` (2 nf,) of the modal variables ``v`` into ``out``.
+def _rotation(s2, t):  # pragma: no cover - compiled
+    """``(C, S)`` of the rotation ``C I + S A0`` of a kind-0 block at ``t`` [s]:
+    ``C = cos(r t)``, ``S = sin(r t) / r``, ``r^2 = s2 > 0`` (``1, 0`` at ``s2 = 0``:
+    no rotation)."""
+    if s2 > 0.0:
+        r = math.sqrt(s2)
+        return math.cos(r * t), math.sin(r * t) / r
+    return 1.0, 0.0
 
-    ``data = (params, free, start, value, slope, q_ref, idx, phi, phi_inv, omega)``:
-    those of the arm's right-hand side (``_arm_rhs.arm_rhs``), then the coordinates
-    ``q_ref`` (N,) about which the modes are taken (held entries are the held
-    angles), the free coordinates ``idx`` (nf,), the mode shapes ``phi`` (nf, nf),
-    their inverse and the frequencies ``omega`` (nf,) [rad/s].
+
+def _decay(kind, sig, s2, tau, z):  # pragma: no cover - compiled
+    """``z <- D(tau) z`` (2 nb,): the decay of every block over ``tau`` [s].
+
+    ``exp(sig tau)`` on both entries of a kind-0 block, ``exp(sig tau)``,
+    ``exp(s2 tau)`` on those of a kind-1 block (two real eigenvalues).
     """
-    params, free, start, value, slope, q_ref, idx, phi, phi_inv, omega = data
+    for k in range(kind.shape[0]):
+        if kind[k] == 1:
+            z[2 * k] *= math.exp(sig[k] * tau)
+            z[2 * k + 1] *= math.exp(s2[k] * tau)
+        elif sig[k] != 0.0:
+            d = math.exp(sig[k] * tau)
+            z[2 * k] *= d
+            z[2 * k + 1] *= d
+
+
+def modal_rhs(t, v, seg, data, out):  # pragma: no cover - compiled
+    """``dv/dt`` (2 nf,) of the modal variables ``v`` into ``out`` (module docstring).
+
+    ``data = (params, free, start, value, slope, q_ref, idx, P, Q, U, V, kind, sig,
+    s2, a0, base)``: those of the arm's right-hand side (``_arm_rhs.arm_rhs``), then
+    the basis (:class:`ModalBasis`: ``q_f = q_ref_f + P z``, ``qd_f = Q z``,
+    ``z' = U qd_f + V qdd_f``, the blocks of the linear flow) and ``base`` (1,),
+    the start [s] of the current step: ``z = R(t) D(t - base) v``.
+    """
+    params, free, start, value, slope, q_ref, idx, P, Q, U, V, kind, sig, s2, a0, base = data  # noqa: E501
     N = q_ref.shape[0]
     nf = idx.shape[0]
+    nz = 2 * nf
     n_u = value.shape[1]
-    ws = np.empty(3 * N + n_u + 4 * nf)
+    ws = np.empty(3 * N + n_u + 2 * nz)
     q = ws[:N]
     qd = ws[N : 2 * N]
     qdd = ws[2 * N : 3 * N]
     u = ws[3 * N : 3 * N + n_u]
-    eta = ws[3 * N + n_u : 3 * N + n_u + nf]
-    etad = ws[3 * N + n_u + nf : 3 * N + n_u + 2 * nf]
-    cs = ws[3 * N + n_u + 2 * nf : 3 * N + n_u + 3 * nf]
-    sn = ws[3 * N + n_u + 3 * nf :]
+    z = ws[3 * N + n_u : 3 * N + n_u + nz]
+    nl = ws[3 * N + n_u + nz :]
     dt = t - start[seg]
     for i in range(n_u):
         u[i] = value[seg, i] + dt * slope[seg, i]
-    for j in range(nf):  # [eta, eta'] = R(t) v
-        w = omega[j]
-        a = v[j]
-        b = v[nf + j]
-        if w > 0.0:
-            c = math.cos(w * t)
-            s = math.sin(w * t)
-            cs[j] = c
-            sn[j] = s
-            eta[j] = c * a + (s / w) * b
-            etad[j] = c * b - (w * s) * a
-        else:
-            eta[j] = a
-            etad[j] = b
+    for i in range(nz):
+        z[i] = v[i]
+    _decay(kind, sig, s2, t - base[0], z)
+    for k in range(kind.shape[0]):  # z = R(t) D v
+        if kind[k] == 0:
+            c, sn = _rotation(s2[k], t)
+            a = z[2 * k]
+            b = z[2 * k + 1]
+            z[2 * k] = (c + sn * a0[k, 0]) * a + sn * a0[k, 1] * b
+            z[2 * k + 1] = sn * a0[k, 2] * a + (c + sn * a0[k, 3]) * b
     for k in range(N):
         q[k] = q_ref[k]
         qd[k] = 0.0
     for r in range(nf):
         acc = 0.0
         accd = 0.0
-        for j in range(nf):
-            acc += phi[r, j] * eta[j]
-            accd += phi[r, j] * etad[j]
+        for j in range(nz):
+            acc += P[r, j] * z[j]
+            accd += Q[r, j] * z[j]
         k = idx[r]
         q[k] += acc
         qd[k] = accd
     forward_dynamics_into(q, qd, u, free, params, qdd)
-    for j in range(nf):  # psi = Phi^-1 qdd + Omega^2 eta; dv = R(-t) [0, psi]
-        psi = 0.0
+    for i in range(nz):  # z' = U qd_f + V qdd_f
+        acc = 0.0
         for r in range(nf):
-            psi += phi_inv[j, r] * qdd[idx[r]]
-        w = omega[j]
-        if w > 0.0:
-            psi += w * w * eta[j]
-            out[j] = -(sn[j] / w) * psi
-            out[nf + j] = cs[j] * psi
+            acc += U[i, r] * qd[idx[r]] + V[i, r] * qdd[idx[r]]
+        nl[i] = acc
+    for k in range(kind.shape[0]):  # psi = z' - B z, then R(-t): dv = D^-1 R(-t) psi
+        a = z[2 * k]
+        b = z[2 * k + 1]
+        if kind[k] == 1:
+            out[2 * k] = nl[2 * k] - sig[k] * a
+            out[2 * k + 1] = nl[2 * k + 1] - s2[k] * b
         else:
-            out[j] = etad[j]
-            out[nf + j] = psi
+            ra = nl[2 * k] - (sig[k] + a0[k, 0]) * a - a0[k, 1] * b
+            rb = nl[2 * k + 1] - a0[k, 2] * a - (sig[k] + a0[k, 3]) * b
+            c, sn = _rotation(s2[k], t)
+            out[2 * k] = (c - sn * a0[k, 0]) * ra - sn * a0[k, 1] * rb
+            out[2 * k + 1] = -sn * a0[k, 2] * ra + (c - sn * a0[k, 3]) * rb
+    _decay(kind, sig, s2, base[0] - t, out)
+
+
+def modal_frame_step(t_new, h, y_new, f_new, data):  # pragma: no cover - compiled
+    """The next step's frame (``dop853._frame_step``): ``y_new``, ``f_new`` of the
+    step ``h`` [s] decayed by ``D(h)``, the frame's base moved to ``t_new``."""
+    kind, sig, s2, a0, base = data[-5:]
+    _decay(kind, sig, s2, h, y_new)
+    _decay(kind, sig, s2, h, f_new)
+    base[0] = t_new
+
+
+def modal_frame_end(h, y_end, data):  # pragma: no cover - compiled
+    """``y_end`` of a step ``h`` [s] decayed by ``D(h)`` (``dop853._frame_end``)."""
+    kind, sig, s2, a0, base = data[-5:]
+    _decay(kind, sig, s2, h, y_end)
+
+
+def modal_frame_sample(out, i, tau, data):  # pragma: no cover - compiled
+    """A dense sample out of its step's frame (``dop853._frame_sample``):
+    ``out[i] <- D(tau) out[i]``, ``tau`` [s] past the step's start."""
+    kind, sig, s2, a0, base = data[-5:]
+    _decay(kind, sig, s2, tau, out[i])
 
 
 def forward_dynamics_into(q, qd, u, free, params, out):  # pragma: no cover
@@ -123,8 +172,9 @@ def forward_dynamics_into(q, qd, u, free, params, out):  # pragma: no cover
 
 
 @cache
-def _compiled_rhs() -> tuple[Any, tuple[str, ...]]:
-    """The jitted, disk-cached :func:`modal_rhs` and the files it depends on."""
+def _compiled() -> tuple[Any, tuple[Any, ...], tuple[str, ...]]:
+    """The jitted, disk-cached :func:`modal_rhs`, the frame hooks and the files
+    they depend on."""
     import numba
 
     from flexarm.dynamics import _entry
@@ -133,16 +183,33 @@ def _compiled_rhs() -> tuple[Any, tuple[str, ...]]:
     deps = tuple(dict.fromkeys((*_entry.SOURCES, __file__)))
     glb = dict(globals())
     glb["forward_dynamics_into"] = _entry.forward_dynamics_into
+
+    def jit(fn: Any) -> Any:
+        name = f"entry_{_fingerprint(fn, deps)}"
+        glb[fn.__name__] = numba.njit(cache=True, inline="always")(
+            clone(fn, glb, name)
+        )
+        return glb[fn.__name__]
+
+    jit(_rotation)
+    jit(_decay)
     # inlined into the integrator's stages: the packed parameters are unpacked
     # once per step routine, not taken and released per evaluation
-    fn = clone(modal_rhs, glb, f"entry_{_fingerprint(modal_rhs, deps)}")
-    return numba.njit(cache=True, inline="always")(fn), deps
+    rhs = jit(modal_rhs)
+    hooks = (modal_frame_step, modal_frame_end, modal_frame_sample)
+    return rhs, tuple(jit(f) for f in hooks), deps
 
 
 # ---------------------------------------------------------------- the basis
 @dataclasses.dataclass(frozen=True, eq=False)
 class ModalBasis:
     """The linear modes the modal integrator propagates exactly.
+
+    The modal state ``z`` (2 nf,) is a pair of entries per block of the linear flow
+    ``E(tau)`` (:func:`_block_terms`): an undamped mode (``eta_j``, ``eta_j'``; a
+    mode of zero frequency drifts exactly, ``S = tau``), or with damping in the
+    flow (``damped``) a complex pair of eigenvalues of the linearisation (the real
+    and imaginary parts of its eigenvector) or two real ones.
 
     Attributes
     ----------
@@ -152,11 +219,23 @@ class ModalBasis:
     idx : ndarray of int64, shape (nf,)
         The free coordinates.
     phi : ndarray, shape (nf, nf)
-        Mode shapes (columns, largest entry 1) on the free coordinates.
+        Undamped mode shapes (columns, largest entry 1) on the free coordinates.
     phi_inv : ndarray, shape (nf, nf)
         Their inverse.
     omega : ndarray, shape (nf,)
-        Frequencies [rad/s], ascending (0 for a mode without stiffness).
+        Undamped frequencies [rad/s], ascending (0 for a mode without stiffness).
+    W, W_inv : ndarray, shape (2 nf, 2 nf)
+        ``[eta, eta'] = W z`` (and back).
+    P, Q : ndarray, shape (nf, 2 nf)
+        ``q_f - q_ref_f = P z`` [rad, m], ``qd_f = Q z``.
+    U, V : ndarray, shape (2 nf, nf)
+        ``z' = U qd_f + V qdd_f``.
+    kind, sig, s2, a0 : ndarray, shapes (nf,), (nf,), (nf,), (nf, 4)
+        The blocks of the flow (:func:`_block_terms`): ``A0`` row by row; the
+        linear part of block k is ``sig I + A0`` (kind 0), ``diag(sig, s2)``
+        (kind 1) [1/s].
+    damped : bool
+        The damping of the linearisation is in the flow.
     """
 
     q_ref: FloatArray
@@ -164,50 +243,152 @@ class ModalBasis:
     phi: FloatArray
     phi_inv: FloatArray
     omega: FloatArray
+    W: FloatArray
+    W_inv: FloatArray
+    kind: np.ndarray
+    sig: FloatArray
+    s2: FloatArray
+    a0: FloatArray
+    damped: bool = False
+
+    @property
+    def P(self) -> FloatArray:  # noqa: N802 - the matrix's name
+        """``q_f - q_ref_f = P z`` (nf, 2 nf)."""
+        return np.ascontiguousarray(self.phi @ self.W[: self.idx.size])
+
+    @property
+    def Q(self) -> FloatArray:  # noqa: N802
+        """``qd_f = Q z`` (nf, 2 nf)."""
+        return np.ascontiguousarray(self.phi @ self.W[self.idx.size :])
+
+    @property
+    def U(self) -> FloatArray:  # noqa: N802
+        """``z' = U qd_f + V qdd_f``: ``U`` (2 nf, nf)."""
+        return np.ascontiguousarray(self.W_inv[:, : self.idx.size] @ self.phi_inv)
+
+    @property
+    def V(self) -> FloatArray:  # noqa: N802
+        """``V`` (2 nf, nf) of ``z' = U qd_f + V qdd_f``."""
+        return np.ascontiguousarray(self.W_inv[:, self.idx.size :] @ self.phi_inv)
+
+    def arrays(self) -> tuple[Any, ...]:
+        """``(q_ref, idx, P, Q, U, V, kind, sig, s2, a0)`` of the compiled parts."""
+        return (
+            self.q_ref, self.idx, self.P, self.Q, self.U, self.V, self.kind, self.sig,
+            self.s2, np.ascontiguousarray(self.a0),
+        )  # fmt: skip
 
     def to_modal(self, t: float, y: FloatArray) -> FloatArray:
-        """The modal variables ``v`` (2 nf,) of the state ``y = [q, qd]`` at ``t``."""
+        """The modal variables ``v = R(-t) z`` (2 nf,) of the state ``y = [q, qd]``
+        at ``t`` [s], in the frame of a step that starts at ``t``."""
         N = self.q_ref.size
-        eta = self.phi_inv @ (y[:N][self.idx] - self.q_ref[self.idx])
-        etad = self.phi_inv @ y[N:][self.idx]
-        c, s_w, w_s = self._flow(-t)
-        return np.concatenate([c * eta + s_w * etad, c * etad + w_s * eta])
+        x = np.concatenate(
+            [
+                self.phi_inv @ (y[:N][self.idx] - self.q_ref[self.idx]),
+                self.phi_inv @ y[N:][self.idx],
+            ]
+        )
+        return self._rotate(np.array([-float(t)]), (self.W_inv @ x)[None])[0]
 
     def to_state(self, t: ArrayLike, v: FloatArray) -> FloatArray:
-        """The states ``[q, qd]`` (n_t, 2 N) of modal variables ``v`` (n_t, 2 nf)."""
-        tt = np.asarray(t, dtype=float).reshape(-1, 1)
-        nf = self.idx.size
+        """The states ``[q, qd]`` (n_t, 2 N) of modal variables ``v`` (n_t, 2 nf) at
+        ``t`` (n_t,) [s], each in the frame of a step that starts there (the
+        integrator's samples, :func:`modal_frame_sample`)."""
+        tt = np.asarray(t, dtype=float).reshape(-1)
         N = self.q_ref.size
         if tt.shape[0] == 0:  # a streamed run keeps no samples of its own
             return np.zeros((0, 2 * N))
-        v = np.asarray(v, dtype=float).reshape(tt.shape[0], -1)
-        c, s_w, w_s = self._flow(tt)
-        a, b = v[:, :nf], v[:, nf:]
-        eta = c * a + s_w * b
-        etad = c * b + w_s * a
+        z = self._rotate(tt, np.asarray(v, dtype=float).reshape(tt.shape[0], -1))
         y = np.zeros((tt.shape[0], 2 * N))
         y[:, :N] = self.q_ref
-        y[:, self.idx] += eta @ self.phi.T
-        y[:, N + self.idx] = etad @ self.phi.T
+        y[:, self.idx] += z @ self.P.T
+        y[:, N + self.idx] = z @ self.Q.T
         return y
 
-    def _flow(self, t: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """``cos wt``, ``sin(wt)/w``, ``-w sin wt`` of ``R(t)`` (identity at w = 0)."""
-        w = self.omega
-        pos = w > 0.0
-        c = np.where(pos, np.cos(w * t), 1.0)
-        s = np.sin(w * t)
-        s_w = np.where(pos, s / np.where(pos, w, 1.0), 0.0)
-        return c, s_w, -w * s
+    def _rotate(self, t: FloatArray, v: FloatArray) -> FloatArray:
+        """``R(t) v`` row by row: ``t`` (n_t,) [s], ``v`` (n_t, 2 nb)."""
+        r = np.sqrt(np.where(self.kind == 0, self.s2, 0.0))
+        rt = np.outer(t, r)
+        c = np.cos(rt)
+        sn = np.where(r > 0.0, np.sin(rt) / np.where(r > 0.0, r, 1.0), 0.0)
+        a, b = v[:, 0::2], v[:, 1::2]
+        out = np.empty_like(v)
+        out[:, 0::2] = (c + sn * self.a0[:, 0]) * a + sn * self.a0[:, 1] * b
+        out[:, 1::2] = sn * self.a0[:, 2] * a + (c + sn * self.a0[:, 3]) * b
+        return out
+
+
+def _undamped_blocks(omega: FloatArray) -> tuple[FloatArray, ...]:
+    """``(W, kind, sig, s2, a0)`` of the undamped modes: ``z = (eta_j, eta_j')``."""
+    nf = omega.size
+    W = np.zeros((2 * nf, 2 * nf))
+    W[np.arange(nf), 2 * np.arange(nf)] = 1.0
+    W[nf + np.arange(nf), 2 * np.arange(nf) + 1] = 1.0
+    a0 = np.zeros((nf, 4))
+    a0[:, 1] = omega > 0.0  # a mode of zero frequency: no linear part (unsplit)
+    a0[:, 2] = -(omega**2)
+    return W, np.zeros(nf, np.int64), np.zeros(nf), omega**2, a0
+
+
+def _damped_blocks(omega: FloatArray, C: FloatArray) -> tuple[FloatArray, ...] | None:
+    """``(W, kind, sig, s2, a0)`` of the eigenvalues of ``[[0, I], [-Omega^2, -C]]``.
+
+    Per complex pair ``sig +- i r`` the real and imaginary parts ``u, w`` of the
+    eigenvector (its largest ``eta`` entry scaled to 1): ``L [u, w] = [u, w] (sig I
+    + A0)``, ``A0 = [[0, r], [-r, 0]]``; real eigenvalues in pairs (kind 1). None
+    when the eigenvectors are (near) dependent (a defective linearisation: a
+    critically damped mode, a free shaft), and the damping then stays in ``psi``.
+    """
+    nf = omega.size
+    L = np.zeros((2 * nf, 2 * nf))
+    L[:nf, nf:] = np.eye(nf)
+    L[nf:, :nf] = -np.diag(omega**2)
+    L[nf:, nf:] = -C
+    lam, vec = np.linalg.eig(L)
+    if not np.all(np.isfinite(lam)):
+        return None
+    vec = vec / vec[np.argmax(np.abs(vec[:nf]), axis=0), np.arange(2 * nf)]
+    scale = np.max(np.abs(lam))
+    real = np.abs(lam.imag) <= 1e-12 * scale
+    cols, kind, sig, s2, a0 = [], [], [], [], []
+    for k in np.flatnonzero(~real & (lam.imag > 0.0)):
+        cols += [vec[:, k].real, vec[:, k].imag]
+        kind.append(0)
+        sig.append(lam[k].real)
+        s2.append(lam[k].imag ** 2)
+        a0.append([0.0, lam[k].imag, -lam[k].imag, 0.0])
+    reals = np.flatnonzero(real)[np.argsort(lam[real].real)]
+    if reals.size % 2 or 2 * len(kind) + reals.size != 2 * nf:
+        return None
+    for a, b in zip(reals[::2], reals[1::2], strict=True):
+        cols += [vec[:, a].real, vec[:, b].real]
+        kind.append(1)
+        sig.append(lam[a].real)
+        s2.append(lam[b].real)
+        a0.append([0.0, 0.0, 0.0, 0.0])
+    W = np.array(cols).T
+    if np.linalg.cond(W) > 1e8:
+        return None
+    return (
+        W, np.array(kind, np.int64), np.array(sig), np.array(s2), np.array(a0)
+    )  # fmt: skip
 
 
 def modal_basis(
-    params: Any, free: np.ndarray, q0: FloatArray, n_links: int
+    params: Any,
+    free: np.ndarray,
+    q0: FloatArray,
+    n_links: int,
+    *,
+    damped: bool = True,
 ) -> ModalBasis:
-    """The modes of ``K0 Phi = M0 Phi Omega^2`` on the free coordinates.
+    """The modes of ``K0 Phi = M0 Phi Omega^2`` on the free coordinates, and the flow.
 
     ``M0 = M(q*)``, ``K0 = K`` on the free coordinates, ``q*`` = ``q0`` with every
     modal coordinate set to zero (the first ``n_links`` entries are joint angles).
+    With ``damped`` and a damping ``D0`` on the free coordinates, the flow is that
+    of the whole linearisation (``C = Phi^-1 M0^-1 D0 Phi``, :func:`_damped_blocks`)
+    where its eigenvectors are independent; else that of the undamped modes.
     A mass matrix that is not positive definite or finite gives the trivial basis
     (identity, zero frequencies: the plain equations), so that the run itself
     reports the failure.
@@ -219,9 +400,28 @@ def modal_basis(
     nf = idx.size
     q_ref = np.array(q0, dtype=float)
     q_ref[n_links:] = 0.0
-    trivial = ModalBasis(q_ref, idx, np.eye(nf), np.eye(nf), np.zeros(nf))
+
+    def basis(phi: FloatArray, phi_inv: FloatArray, omega: FloatArray) -> ModalBasis:
+        blocks = _undamped_blocks(omega)
+        C = phi_inv @ np.linalg.solve(M0, D0) @ phi if ok else np.zeros((nf, nf))
+        damp = bool(damped and ok and np.any(C != 0.0))
+        if damp:
+            with np.errstate(all="ignore"):
+                found = _damped_blocks(omega, C)
+            damp = found is not None
+            blocks = found if found is not None else blocks
+        W, kind, sig, s2, a0 = (np.ascontiguousarray(b) for b in blocks)
+        return ModalBasis(
+            q_ref, idx, np.ascontiguousarray(phi), np.ascontiguousarray(phi_inv),
+            np.ascontiguousarray(omega), W, np.ascontiguousarray(np.linalg.inv(W)),
+            kind, sig, s2, a0, damp,
+        )  # fmt: skip
+
+    ok = False
     M0 = _entry.mass_matrix(np.ascontiguousarray(q_ref), params)[np.ix_(idx, idx)]
     K0 = np.asarray(params.stiffness_matrix, dtype=float)[np.ix_(idx, idx)]
+    D0 = np.diag(np.asarray(params.damping_diag, dtype=float)[idx])
+    trivial = basis(np.eye(nf), np.eye(nf), np.zeros(nf))
     if not (np.all(np.isfinite(M0)) and np.all(np.isfinite(K0))):
         return trivial
     try:
@@ -238,13 +438,8 @@ def modal_basis(
         return trivial
     omega = np.sqrt(np.clip(w2, 0.0, None))
     omega[omega < 1e-9 * max(1.0, float(omega.max(initial=0.0)))] = 0.0
-    return ModalBasis(
-        q_ref,
-        idx,
-        np.ascontiguousarray(phi),
-        np.ascontiguousarray(phi_inv),
-        np.ascontiguousarray(omega),
-    )
+    ok = bool(np.all(np.isfinite(D0)))
+    return basis(phi, phi_inv, omega)
 
 
 class ModalIntegrator:
@@ -256,9 +451,12 @@ class ModalIntegrator:
     the physical state ``[q, qd]``.
     """
 
-    def __init__(self, inner: Any, n_links: int | None = None) -> None:
+    def __init__(
+        self, inner: Any, n_links: int | None = None, *, damped: bool = True
+    ) -> None:
         self._inner = inner
         self._n_links = n_links
+        self._damped = damped
 
     def run(
         self,
@@ -283,9 +481,11 @@ class ModalIntegrator:
         else:
             t0 = float(np.asarray(t_eval, dtype=float).ravel()[0])
         n = params.lengths.shape[0] if self._n_links is None else self._n_links
-        basis = modal_basis(params, free, y[: y.size // 2], n)
+        basis = modal_basis(params, free, y[: y.size // 2], n, damped=self._damped)
         v0 = basis.to_modal(t0, y)
-        extra = (basis.q_ref, basis.idx, basis.phi, basis.phi_inv, basis.omega)
+        # the frame of the first step starts at t0 (a fresh array per run: the
+        # hooks move it, and runs may share the integrator in threads)
+        extra = (*basis.arrays(), np.array([t0]))
 
         def physical(t: FloatArray, v: FloatArray) -> FloatArray:
             samples = basis.to_state(t, v)
@@ -308,5 +508,5 @@ def modal_integrator() -> ModalIntegrator:
     """The compiled, disk-cached modal integrator of the arm (plain drive only)."""
     from flexarm.simulation.dop853 import make_integrator
 
-    rhs, deps = _compiled_rhs()
-    return ModalIntegrator(make_integrator(rhs, cache=True, depends=deps))
+    rhs, frame, deps = _compiled()
+    return ModalIntegrator(make_integrator(rhs, cache=True, depends=deps, frame=frame))
