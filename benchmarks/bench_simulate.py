@@ -383,7 +383,9 @@ def bench_f(baseline_python: bool = True) -> list[str]:
         "  goal 4: auto picks "
         f"{choose_method(model, held, q0, 10.0, 1e-8)} (held, undamped), "
         f"{choose_method(model, model.free_mask(), q0, 10.0, 1e-8)} (free, undamped), "
-        f"{choose_method(paper_model(), held, q0, 10.0, 1e-8)} (held, paper damping)"
+        f"{choose_method(paper_model(), held, q0, 10.0, 1e-8)} (held, paper damping), "
+        f"{choose_method(paper_model(), held, q0, 10.0, 1e-9)} (held, paper damping, "
+        "rtol 1e-9)"
     )
     return lines
 

@@ -14,7 +14,7 @@ scenario, shafts held and free, undamped and with the paper's damping, over
 paper damping, over 1 s. Tolerances ``rtol`` 1e-3 .. 1e-10, ``atol = rtol / 100``.
 Error: the largest deviation of the coordinates (rad, m) at 50 Hz samples from a
 reference at rtol 1e-12 (flexarm DOP853 undamped, Radau damped). Solvers: flexarm's
-compiled ``auto``, ``dop853``, ``radau``, ``modal`` (held shafts); SciPy's
+compiled ``auto``, ``dop853``, ``radau``, ``modal`` (the Table 1 arm held); SciPy's
 ``solve_ivp`` RK45, DOP853 and Radau with the plain NumPy right-hand side (the
 kernels' ``py_func``, the baseline) and with the jitted kernel. flexarm times are the
 best of 3 after a warm-up; SciPy's single runs, skipped at tighter tolerances once a
@@ -148,10 +148,11 @@ def main(argv: list[str]) -> int:
         ).q  # fmt: skip
         print(f"{label}, {T:g} s", flush=True)
         curves: dict[str, list[tuple[float, float]]] = {}
-        # modal: the held, undamped arm it is made for (damped many-mode arms are
-        # stiff for it, as for DOP853: 15 s for the 5 x 5 chain at rtol 1e-3)
+        # modal: the held Table 1 arm, undamped or with the damping in its flow
+        # (damped many-mode arms are stiff for it, as for DOP853: 15 s for the
+        # 5 x 5 chain at rtol 1e-3)
         methods = ["auto", "dop853", "radau"]
-        if shafts == "held" and not damped:
+        if shafts == "held" and model.n_links == 2:
             methods.append("modal")
         for meth in methods:
             pts = []

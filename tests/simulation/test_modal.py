@@ -141,3 +141,91 @@ def test_auto_takes_modal_only_for_held_lightly_damped_arms(undamped):
 def test_modal_refuses_driven_runs():
     with pytest.raises(ParameterError, match="modal"):
         arm_integrator("modal", driven=True)
+
+
+@pytest.fixture(scope="module")
+def paper_damped():
+    # Table 1 arm, sigma = 300, the paper's damping D_jj = 0.1 sqrt(K_jj) (MODEL.md §4)
+    return assemble_model(tekweme_two_link(stiffness=300.0), damping="paper")
+
+
+def test_damped_flow_has_the_eigenvalues_of_the_linearisation(paper_damped):
+    # independent: numpy's eigenvalues of [[0, I], [-M0^-1 K0, -M0^-1 D0]] on the
+    # free coordinates of the held arm; the flow's blocks carry exactly those, and
+    # what is left to the integrator (psi) has no linear part: at amplitude eps it
+    # is O(eps^2), not O(eps)
+    arm = paper_damped
+    q0 = paper_initial_state(arm)[0]
+    free = arm.free_mask((True, True))
+    p = arm.kernel_params
+    basis = modal_basis(p, free, q0, 2)
+    assert basis.damped
+    idx = np.flatnonzero(free)
+    M0 = arm.mass_matrix(basis.q_ref)[np.ix_(idx, idx)]
+    nf = idx.size
+    A = np.zeros((2 * nf, 2 * nf))
+    A[:nf, nf:] = np.eye(nf)
+    A[nf:, :nf] = -np.linalg.solve(M0, np.diag(p.stiffness_diag[idx]))
+    A[nf:, nf:] = -np.linalg.solve(M0, np.diag(p.damping_diag[idx]))
+    lam = np.linalg.eigvals(A)
+    ours = []
+    for kind, sig, s2 in zip(basis.kind, basis.sig, basis.s2, strict=True):
+        if kind == 1:  # two real eigenvalues
+            ours += [sig, s2]
+        else:  # sig +- i sqrt(s2)
+            ours += [sig + 1j * np.sqrt(s2), sig - 1j * np.sqrt(s2)]
+    key = lambda z: (round(z.real, 6), round(z.imag, 6))  # noqa: E731
+    np.testing.assert_allclose(
+        sorted(ours, key=key), sorted(lam, key=key), rtol=1e-9, atol=1e-9
+    )
+    from flexarm.simulation.modal import _compiled
+
+    rhs = _compiled()[0]
+    data = (
+        p, free, np.zeros(1), np.zeros((1, 2)), np.zeros((1, 2)), *basis.arrays(),
+        np.zeros(1),
+    )  # fmt: skip
+    for eps in (1e-4, 1e-6):
+        worst = 0.0
+        for k in range(2 * nf):
+            v = np.zeros(2 * nf)
+            v[k] = eps
+            out = np.zeros(2 * nf)
+            rhs(0.0, v, 0, data, out)
+            worst = max(worst, np.abs(out).max())
+        # the linear terms alone would be ~ |lambda| eps ~ 4e2 eps
+        assert worst < 1e3 * eps**2
+
+
+def test_modal_with_damping_beats_radau_against_a_tight_reference(paper_damped):
+    # issue 11, goals 2 and 4: the held, damped paper scenario at rtol 1e-9; the
+    # reference: Radau IIA (an independent, implicit method) at rtol 1e-12
+    arm = paper_damped
+    q0, qd0 = paper_initial_state(arm)
+    kw = {"q0": q0, "qd0": qd0, "shafts": "held", "sample_rate": 50.0}
+    ref = simulate(arm, 1.0, rtol=1e-12, atol=1e-14, method="radau", **kw)
+    tol = {"rtol": 1e-9, "atol": 1e-11}
+    modal = simulate(arm, 1.0, method="modal", **tol, **kw)
+    rad = simulate(arm, 1.0, method="radau", **tol, **kw)
+    assert modal.method == "modal-numba"
+    err_modal = np.max(np.abs(modal.q - ref.q))
+    assert err_modal <= np.max(np.abs(rad.q - ref.q))
+    assert err_modal < 1e-11
+    assert np.max(np.abs(modal.qd - ref.qd)) < 1e-9
+    assert modal.nfev < rad.nfev
+    np.testing.assert_array_equal(modal.q[:2], 0.0)
+    np.testing.assert_array_equal(modal.q[:, 0], q0)
+
+
+def test_auto_takes_modal_for_held_damped_arms_at_tight_tolerances(paper_damped):
+    # choose_method: where Radau would run, rtol <= 1e-9 and the damped flow exists
+    q0 = paper_initial_state(paper_damped)[0]
+    held = paper_damped.free_mask((True, True))
+    assert choose_method(paper_damped, held, q0, 10.0, 1e-9) == "modal"
+    assert choose_method(paper_damped, held, q0, 10.0, 1e-8) == "radau"
+    # free shafts: modes of zero frequency, no modal integrator
+    free = paper_damped.free_mask()
+    assert choose_method(paper_damped, free, q0, 10.0, 1e-9) == "radau"
+    # servo gains: the driven equations, Radau as before
+    kp, kd = np.array([50.0, 20.0]), np.array([2.0, 1.0])
+    assert choose_method(paper_damped, free, q0, 10.0, 1e-9, kp, kd) == "radau"

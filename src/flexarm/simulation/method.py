@@ -3,7 +3,8 @@
 The implicit Radau IIA method (:mod:`flexarm.simulation.radau`) for the stiffness
 that the high assumed modes bring, the explicit DOP853
 (:mod:`flexarm.simulation.dop853`), or DOP853 on the linear modes propagated exactly
-(:mod:`flexarm.simulation.modal`, for undamped arms with held shafts);
+(:mod:`flexarm.simulation.modal`, for held shafts: undamped, or damped at tight
+tolerances);
 :func:`choose_method` picks one from the linearised spectrum of the arm,
 :func:`arm_integrator` compiles (and caches) it around the arm's right-hand side.
 """
@@ -115,6 +116,15 @@ def choose_method(
     ``benchmarks/work_precision.py``, docs/simulation.md). ``simulate`` falls back
     to DOP853 when the shafts follow a reference or a servo.
 
+    Where Radau would run, the arm has no mode of zero frequency, no servo gains are
+    given and ``rtol <= 1e-9``, the modal integrator takes it when it can carry the
+    damping in its exact flow (the eigenvectors of the damped linearisation are
+    well-conditioned, :func:`flexarm.simulation.modal.modal_basis`): at such
+    tolerances Radau's order 5 costs more steps than the modal DOP853's order 8
+    on the decaying, lightly nonlinear oscillation (measured: held Table 1 arm, the
+    paper's damping, rtol 1e-9, 2 s: 3 467 against 11 643 evaluations; at rtol
+    1e-8 over 10 s the two are about even, so Radau keeps the default tolerance).
+
     Parameters
     ----------
     model : ArmModel
@@ -167,8 +177,29 @@ def choose_method(
         return "dop853"
     top = w >= 0.25 * w.max()
     decay = -lam.real[top] * float(duration)
-    if np.all(decay > 4.0 * math.log(1.0 / rtol)):
-        return "radau"
     rigid = bool(np.any(w <= 1e-9 * w.max()))
+    if np.all(decay > 4.0 * math.log(1.0 / rtol)):
+        tight = rtol <= _MODAL_DAMPED_RTOL and kp is None and kd is None
+        return (
+            "modal"
+            if tight and not rigid and _damped_flow(model, free, q0)
+            else "radau"
+        )
     light = bool(np.all(-lam.real <= 0.01 * w))
     return "modal" if light and not rigid else "dop853"
+
+
+#: ``method="auto"`` takes the modal integrator with the damping in its flow instead
+#: of Radau at this ``rtol`` and below (:func:`choose_method`; measured on the
+#: Table 1 arm held with the paper's damping, 2 s and 10 s: at rtol 1e-9 modal 3 467
+#: evaluations against Radau's 11 643 over 2 s, at 1e-8 over 10 s about even).
+_MODAL_DAMPED_RTOL = 1e-9
+
+
+def _damped_flow(model: Any, free: np.ndarray, q0: FloatArray) -> bool:
+    """True if the modal integrator carries the arm's damping in its exact flow
+    (:func:`flexarm.simulation.modal.modal_basis`: well-conditioned eigenvectors)."""
+    from flexarm.simulation.modal import modal_basis
+
+    basis = modal_basis(model.kernel_params, free, q0, model.n_links)
+    return basis.damped

@@ -1,39 +1,48 @@
 """The modal integrator: DOP853 on the arm's linear modes, propagated exactly.
 
-An undamped arm with held shafts is a near-linear oscillator: about the undeformed
-configuration ``q*`` its free coordinates obey ``M0 qdd + K0 q = r(q, qd)`` with
-``M0 = M(q*)`` and ``K0`` on the free coordinates (MODEL.md §4), and the remainder
-``r`` is of second order in the deflections. An explicit method must resolve every
-mode (to 56 Hz on the held Table 1 arm) to the tolerance for the whole run. Here the
-linear part is propagated exactly instead (a Lawson, or integrating-factor, method;
-Hochbruck & Ostermann, *Exponential integrators*, Acta Numerica 19, 2010, sec. 2.7):
-in the modes ``q = q* + Phi eta`` of ``K0 Phi = M0 Phi Omega^2``
+An arm with held shafts is a near-linear oscillator: about the undeformed
+configuration ``q*`` its free coordinates obey ``M0 qdd + D0 qd + K0 q = r(q, qd)``
+with ``M0 = M(q*)`` and ``K0``, ``D0`` on the free coordinates (MODEL.md §4), and
+the remainder ``r`` is of second order in the deflections. An explicit method must
+resolve every mode (to 56 Hz on the held Table 1 arm) to the tolerance for the whole
+run. Here the linear part is propagated exactly instead (a Lawson, or
+integrating-factor, method; Hochbruck & Ostermann, *Exponential integrators*, Acta
+Numerica 19, 2010, sec. 2.7). In the modes ``q = q* + Phi eta`` of
+``K0 Phi = M0 Phi Omega^2`` the linear part is ``x' = L x``, ``x = [eta, eta']``,
+``L = [[0, I], [-Omega^2, -C]]``, ``C = Phi^-1 M0^-1 D0 Phi``; in the coordinates
+``z = W^-1 x`` of its real eigenvector pairs it falls into 2 x 2 blocks ``sig I +
+A0`` (``A0^2 = -r^2 I``: the mode's frequency ``r``, its decay ``sig``) or pairs of
+real eigenvalues, whose exact flow is ``R(t) D(t)``, a rotation
+``R = cos(r t) I + sin(r t) / r A0`` and a decay ``D = exp(sig t)``. Without
+damping (or when the eigenvectors of ``L`` are ill-conditioned or defective: a free
+shaft, a critically damped mode) ``C`` is left out of ``L`` and ``z`` is
+``(eta_j, eta_j')``. The variables ``v = D(t_n - t) R(-t) z``, the rotation taken
+from ``t = 0`` and the decay from the start ``t_n`` of the current step (so that it
+never overflows: the frame moves at every step, ``dop853._frame_step``), obey
 
-    eta_j'' + w_j^2 eta_j = psi_j(eta, eta', t),   psi = Phi^-1 qdd + Omega^2 eta
+    v' = D(t_n - t) R(-t) psi(z, t),   psi = W^-1 [eta', Phi^-1 qdd] - B z,
 
-with ``qdd`` the full forward dynamics (every nonlinearity, damping, gravity and
-the torque are in ``psi``: the equations are the same, only the split differs), and
-the variables ``v = R(-t) [eta, eta']``, ``R(t)`` the exact flow of the linear
-oscillators (per mode ``[[cos wt, sin(wt)/w], [-w sin wt, cos wt]]``), obey
+``B`` the blocks' linear part, with ``qdd`` the full forward dynamics (every
+nonlinearity, the off-linear damping, gravity and the torque are in ``psi``: the
+equations are the same, only the split differs). ``v`` varies as slowly as ``psi``
+is small. DOP853 (:mod:`flexarm.simulation.dop853`, its step control and dense
+output unchanged, the error measured on ``v`` in the step's frame) integrates
+``v``; the samples are mapped back exactly. A mode of zero frequency without damping
+(a free shaft without a spring) is left unsplit (``eta' = eta'``, ``eta'' = psi``).
 
-    v' = R(-t) [0, psi(R(t) v, t)],
+The columns of ``Phi`` are scaled to a largest entry of 1 and the eigenvectors of
+``L`` to a largest ``eta`` entry of 1, so ``z`` carries the unit of the coordinate it
+moves most (m or rad) and ``rtol``, ``atol`` mean what they mean for the other
+integrators.
 
-which varies as slowly as ``psi`` is small. DOP853 (:mod:`flexarm.simulation.dop853`,
-its step control and dense output unchanged) integrates ``v``; the samples are mapped
-back exactly. A mode of zero frequency (a free shaft without a spring) is left
-unsplit (``eta' = eta'``, ``eta'' = psi``).
-
-The columns of ``Phi`` are scaled to a largest entry of 1, so ``eta`` carries the
-unit of the coordinate it moves most (m or rad) and ``rtol``, ``atol`` mean what they
-mean for the other integrators (the error is measured on ``v``, the modal amplitudes).
-
-When it pays (measured, ``benchmarks/work_precision.py``): held shafts, no or light
-damping — the Table 1 arm held, undamped, 2 s at rtol 1e-8: 10 645 evaluations and an
-error of 4e-12 against a rtol-1e-12 reference, against 15 409 and 2e-10 for DOP853.
-With free massless shafts the remainder is large (a fifth of the linear forces: the
-arm swings as a mechanism) and it gains nothing;
-:func:`~flexarm.simulation.method.choose_method` takes it only when the
-linearisation has no zero and no damped mode.
+When it pays (measured, ``benchmarks/work_precision.py``, docs/simulation.md): held
+shafts, undamped — the Table 1 arm held, 10 s at rtol 1e-8: 52 547 evaluations and
+an error of 3e-11 against a rtol-1e-12 reference, against 78 167 and 8e-10 for
+DOP853; and with the paper's damping at tight tolerances — 10 s at rtol 1e-9:
+10 676 evaluations (error 1.4e-12) against Radau's 20 512 (4e-12). With free
+massless shafts the remainder is large (a fifth of the linear forces: the arm swings
+as a mechanism) and it gains nothing;
+:func:`~flexarm.simulation.method.choose_method` says when ``"auto"`` takes it.
 """
 
 from __future__ import annotations
@@ -49,6 +58,12 @@ from flexarm._typing import ArrayLike, FloatArray
 from flexarm.simulation._base import IntegrationResult, SampleGrid
 
 __all__ = ["ModalBasis", "ModalIntegrator", "modal_basis", "modal_integrator"]
+
+#: Largest condition number of the eigenvectors of the damped linearisation for
+#: which the damping goes into the flow (:func:`_damped_blocks`): the Table 1 arm
+#: held, paper damping: 1.7e3; the 5 x 5 chain: 7e5, where errors in ``z`` grew
+#: into the coordinates (1e-6 at rtol 1e-8, measured) and Radau is the method.
+_MAX_COND = 1e4
 
 
 # ---------------------------------------------------------------- compiled parts
@@ -87,7 +102,8 @@ def modal_rhs(t, v, seg, data, out):  # pragma: no cover - compiled
     ``z' = U qd_f + V qdd_f``, the blocks of the linear flow) and ``base`` (1,),
     the start [s] of the current step: ``z = R(t) D(t - base) v``.
     """
-    params, free, start, value, slope, q_ref, idx, P, Q, U, V, kind, sig, s2, a0, base = data  # noqa: E501
+    params, free, start, value, slope = data[:5]
+    q_ref, idx, P, Q, U, V, kind, sig, s2, a0, base = data[5:]
     N = q_ref.shape[0]
     nf = idx.shape[0]
     nz = 2 * nf
@@ -148,22 +164,22 @@ def modal_rhs(t, v, seg, data, out):  # pragma: no cover - compiled
 def modal_frame_step(t_new, h, y_new, f_new, data):  # pragma: no cover - compiled
     """The next step's frame (``dop853._frame_step``): ``y_new``, ``f_new`` of the
     step ``h`` [s] decayed by ``D(h)``, the frame's base moved to ``t_new``."""
-    kind, sig, s2, a0, base = data[-5:]
+    kind, sig, s2 = data[-5:-2]
     _decay(kind, sig, s2, h, y_new)
     _decay(kind, sig, s2, h, f_new)
-    base[0] = t_new
+    data[-1][0] = t_new
 
 
 def modal_frame_end(h, y_end, data):  # pragma: no cover - compiled
     """``y_end`` of a step ``h`` [s] decayed by ``D(h)`` (``dop853._frame_end``)."""
-    kind, sig, s2, a0, base = data[-5:]
+    kind, sig, s2 = data[-5:-2]
     _decay(kind, sig, s2, h, y_end)
 
 
 def modal_frame_sample(out, i, tau, data):  # pragma: no cover - compiled
     """A dense sample out of its step's frame (``dop853._frame_sample``):
     ``out[i] <- D(tau) out[i]``, ``tau`` [s] past the step's start."""
-    kind, sig, s2, a0, base = data[-5:]
+    kind, sig, s2 = data[-5:-2]
     _decay(kind, sig, s2, tau, out[i])
 
 
@@ -186,9 +202,7 @@ def _compiled() -> tuple[Any, tuple[Any, ...], tuple[str, ...]]:
 
     def jit(fn: Any) -> Any:
         name = f"entry_{_fingerprint(fn, deps)}"
-        glb[fn.__name__] = numba.njit(cache=True, inline="always")(
-            clone(fn, glb, name)
-        )
+        glb[fn.__name__] = numba.njit(cache=True, inline="always")(clone(fn, glb, name))
         return glb[fn.__name__]
 
     jit(_rotation)
@@ -252,22 +266,22 @@ class ModalBasis:
     damped: bool = False
 
     @property
-    def P(self) -> FloatArray:  # noqa: N802 - the matrix's name
+    def P(self) -> FloatArray:
         """``q_f - q_ref_f = P z`` (nf, 2 nf)."""
         return np.ascontiguousarray(self.phi @ self.W[: self.idx.size])
 
     @property
-    def Q(self) -> FloatArray:  # noqa: N802
+    def Q(self) -> FloatArray:
         """``qd_f = Q z`` (nf, 2 nf)."""
         return np.ascontiguousarray(self.phi @ self.W[self.idx.size :])
 
     @property
-    def U(self) -> FloatArray:  # noqa: N802
+    def U(self) -> FloatArray:
         """``z' = U qd_f + V qdd_f``: ``U`` (2 nf, nf)."""
         return np.ascontiguousarray(self.W_inv[:, : self.idx.size] @ self.phi_inv)
 
     @property
-    def V(self) -> FloatArray:  # noqa: N802
+    def V(self) -> FloatArray:
         """``V`` (2 nf, nf) of ``z' = U qd_f + V qdd_f``."""
         return np.ascontiguousarray(self.W_inv[:, self.idx.size :] @ self.phi_inv)
 
@@ -367,7 +381,7 @@ def _damped_blocks(omega: FloatArray, C: FloatArray) -> tuple[FloatArray, ...] |
         s2.append(lam[b].real)
         a0.append([0.0, 0.0, 0.0, 0.0])
     W = np.array(cols).T
-    if np.linalg.cond(W) > 1e8:
+    if np.linalg.cond(W) > _MAX_COND:
         return None
     return (
         W, np.array(kind, np.int64), np.array(sig), np.array(s2), np.array(a0)
