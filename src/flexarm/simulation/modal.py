@@ -100,7 +100,8 @@ def modal_rhs(t, v, seg, data, out):  # pragma: no cover - compiled
     s2, a0, base)``: those of the arm's right-hand side (``_arm_rhs.arm_rhs``), then
     the basis (:class:`ModalBasis`: ``q_f = q_ref_f + P z``, ``qd_f = Q z``,
     ``z' = U qd_f + V qdd_f``, the blocks of the linear flow) and ``base`` (1,),
-    the start [s] of the current step: ``z = R(t) D(t - base) v``.
+    the start [s] of the current step: ``z = R(t) D(t - base) v``. Undamped modes
+    come in the compact form of :meth:`ModalBasis.arrays`.
     """
     params, free, start, value, slope = data[:5]
     q_ref, idx, P, Q, U, V, kind, sig, s2, a0, base = data[5:]
@@ -108,22 +109,27 @@ def modal_rhs(t, v, seg, data, out):  # pragma: no cover - compiled
     nf = idx.shape[0]
     nz = 2 * nf
     n_u = value.shape[1]
-    ws = np.empty(3 * N + n_u + 2 * nz)
+    ws = np.empty(3 * N + n_u + 3 * nz)
     q = ws[:N]
     qd = ws[N : 2 * N]
     qdd = ws[2 * N : 3 * N]
     u = ws[3 * N : 3 * N + n_u]
     z = ws[3 * N + n_u : 3 * N + n_u + nz]
-    nl = ws[3 * N + n_u + nz :]
+    nl = ws[3 * N + n_u + nz : 3 * N + n_u + 2 * nz]
+    rot = ws[3 * N + n_u + 2 * nz :]  # C, S of each block's rotation at t
     dt = t - start[seg]
     for i in range(n_u):
         u[i] = value[seg, i] + dt * slope[seg, i]
+    compact = P.shape[1] == nf  # the undamped modes: z = (eta_j, eta_j'), no decay
     for i in range(nz):
         z[i] = v[i]
-    _decay(kind, sig, s2, t - base[0], z)
+    if not compact:
+        _decay(kind, sig, s2, t - base[0], z)
     for k in range(kind.shape[0]):  # z = R(t) D v
         if kind[k] == 0:
             c, sn = _rotation(s2[k], t)
+            rot[2 * k] = c
+            rot[2 * k + 1] = sn
             a = z[2 * k]
             b = z[2 * k + 1]
             z[2 * k] = (c + sn * a0[k, 0]) * a + sn * a0[k, 1] * b
@@ -134,18 +140,31 @@ def modal_rhs(t, v, seg, data, out):  # pragma: no cover - compiled
     for r in range(nf):
         acc = 0.0
         accd = 0.0
-        for j in range(nz):
-            acc += P[r, j] * z[j]
-            accd += Q[r, j] * z[j]
+        if compact:  # q_f = q_ref_f + Phi eta, qd_f = Phi eta' (P = Phi)
+            for j in range(nf):
+                acc += P[r, j] * z[2 * j]
+                accd += P[r, j] * z[2 * j + 1]
+        else:
+            for j in range(nz):
+                acc += P[r, j] * z[j]
+                accd += Q[r, j] * z[j]
         k = idx[r]
         q[k] += acc
         qd[k] = accd
     forward_dynamics_into(q, qd, u, free, params, qdd)
-    for i in range(nz):  # z' = U qd_f + V qdd_f
-        acc = 0.0
-        for r in range(nf):
-            acc += U[i, r] * qd[idx[r]] + V[i, r] * qdd[idx[r]]
-        nl[i] = acc
+    if compact:  # z' = (eta_j', (Phi^-1 qdd_f)_j) (V = Phi^-1)
+        for j in range(nf):
+            acc = 0.0
+            for r in range(nf):
+                acc += V[j, r] * qdd[idx[r]]
+            nl[2 * j] = z[2 * j + 1]
+            nl[2 * j + 1] = acc
+    else:
+        for i in range(nz):  # z' = U qd_f + V qdd_f
+            acc = 0.0
+            for r in range(nf):
+                acc += U[i, r] * qd[idx[r]] + V[i, r] * qdd[idx[r]]
+            nl[i] = acc
     for k in range(kind.shape[0]):  # psi = z' - B z, then R(-t): dv = D^-1 R(-t) psi
         a = z[2 * k]
         b = z[2 * k + 1]
@@ -155,10 +174,12 @@ def modal_rhs(t, v, seg, data, out):  # pragma: no cover - compiled
         else:
             ra = nl[2 * k] - (sig[k] + a0[k, 0]) * a - a0[k, 1] * b
             rb = nl[2 * k + 1] - a0[k, 2] * a - (sig[k] + a0[k, 3]) * b
-            c, sn = _rotation(s2[k], t)
+            c = rot[2 * k]
+            sn = rot[2 * k + 1]
             out[2 * k] = (c - sn * a0[k, 0]) * ra - sn * a0[k, 1] * rb
             out[2 * k + 1] = -sn * a0[k, 2] * ra + (c - sn * a0[k, 3]) * rb
-    _decay(kind, sig, s2, base[0] - t, out)
+    if not compact:
+        _decay(kind, sig, s2, base[0] - t, out)
 
 
 def modal_frame_step(t_new, h, y_new, f_new, data):  # pragma: no cover - compiled
@@ -286,10 +307,21 @@ class ModalBasis:
         return np.ascontiguousarray(self.W_inv[:, self.idx.size :] @ self.phi_inv)
 
     def arrays(self) -> tuple[Any, ...]:
-        """``(q_ref, idx, P, Q, U, V, kind, sig, s2, a0)`` of the compiled parts."""
+        """``(q_ref, idx, P, Q, U, V, kind, sig, s2, a0)`` of the compiled parts.
+
+        Undamped modes in the compact form the right-hand side recognises by
+        ``P.shape[1] == nf``: ``P = Phi``, ``V = Phi^-1`` (nf, nf), ``Q``, ``U``
+        empty (the zeros of the full matrices are not multiplied).
+        """
+        if self.damped:
+            mats = (self.P, self.Q, self.U, self.V)
+        else:
+            nf = self.idx.size
+            empty = np.zeros((nf, 0))
+            mats = (self.phi, empty, empty, self.phi_inv)
         return (
-            self.q_ref, self.idx, self.P, self.Q, self.U, self.V, self.kind, self.sig,
-            self.s2, np.ascontiguousarray(self.a0),
+            self.q_ref, self.idx, *mats, self.kind, self.sig, self.s2,
+            np.ascontiguousarray(self.a0),
         )  # fmt: skip
 
     def to_modal(self, t: float, y: FloatArray) -> FloatArray:
