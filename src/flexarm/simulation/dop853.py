@@ -17,7 +17,11 @@ The Butcher tableau is imported at run time from
 A right-hand side is a numba-jitted function ``rhs(t, y, seg, data, out)`` that
 writes ``dy/dt`` into ``out``; :func:`make_integrator` compiles the method around
 one such function; the run loop, budget and result are those of
-:mod:`flexarm.simulation._driver`.
+:mod:`flexarm.simulation._driver`. Three hooks (``_frame_step``, ``_frame_end``,
+``_frame_sample``), no-ops here, let a method whose variables live in a frame that
+moves with the steps (the modal integrator, :mod:`flexarm.simulation.modal`) map
+the end of each step, its divergence check and the dense samples; plain DOP853 is
+unchanged by them, step for step.
 
 References
 ----------
