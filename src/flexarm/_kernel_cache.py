@@ -27,6 +27,12 @@ The compiled-kernel cache (issue 11, instant start). :func:`install_cache`, call
 * **Pruned.** Loading an entry refreshes its files' modification time; once a day
   the entries (of every version) not used for :data:`PRUNE_AFTER_DAYS` are deleted
   (:func:`prune_cache`), so the entries left behind by edits or old versions go.
+* **A cache load without numba's registries.** numba refreshes its typing and
+  lowering registries (imports and installs every implementation it has: 0.3 s)
+  before it loads a cached function, though machine code from the cache needs none
+  of them, only numba's runtime (NRT) for its arrays. A load here initialises the
+  runtime only; a compile, which needs the registries, refreshes them itself
+  (numba's compiler does), so a cache miss compiles as before.
 * **No SciPy for cached code.** numba's first compile or cache load imports its
   ``np.linalg`` support, which imports ``scipy.linalg`` (0.3–1.3 s) only to check
   that BLAS is there. flexarm's kernels call no BLAS; the check is made without the
@@ -180,6 +186,7 @@ def _configure_numba() -> None:
         _install_locator(caching, cache_dir(root, numba.__version__))
         _prune_daily(root)
     _install_index(caching, root)
+    _install_lean_load(caching)
     _install_blas_check(CPUContext)
 
 
@@ -271,6 +278,26 @@ def _install_index(caching: Any, root: Path | None) -> None:
             return tup
 
     caching.IndexDataCacheFile = FlexarmIndexDataCacheFile
+
+
+def _install_lean_load(caching: Any) -> None:
+    """A cache load that initialises numba's runtime only (module docstring)."""
+    cache = getattr(caching, "Cache", None)
+    original = getattr(cache, "load_overload", None)
+    if original is None or getattr(original, "_flexarm", False):  # pragma: no cover
+        return
+    try:
+        from numba.core.runtime import rtsys
+    except ImportError:  # pragma: no cover - another numba
+        return
+
+    def load_overload(self: Any, sig: Any, target_context: Any) -> Any:
+        rtsys.initialize(target_context)  # what the machine code calls into
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+
+    load_overload._flexarm = True  # type: ignore[attr-defined]
+    cache.load_overload = load_overload
 
 
 def _install_blas_check(cpu_context: type) -> None:
