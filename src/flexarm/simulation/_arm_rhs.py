@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from flexarm.dynamics import _entry, _kernels
-from flexarm.dynamics._entry import forward_dynamics, mass_matrix, model_terms
+from flexarm.dynamics._entry import forward_dynamics, model_terms
 from flexarm.dynamics._kernels import _applied_forces, _solve_free
 from flexarm.simulation import _reference
 from flexarm.simulation._jit import clone, jit_cached
@@ -152,11 +152,17 @@ def driven_rhs(t, y, seg, data, out):  # pragma: no cover - compiled
 
 
 def kinetic_energies(q, qd, params):  # pragma: no cover - compiled
-    """``T_k = 1/2 qd_k^T M(q_k) qd_k`` [J] for columns of ``q``, ``qd`` (N, n_t)."""
+    """``T_k = 1/2 qd_k^T M(q_k) qd_k`` [J] for columns of ``q``, ``qd`` (N, n_t).
+
+    ``M`` from ``model_terms``, the assembler's variant the right-hand sides use:
+    a run compiles one variant of the model kernel, not also the mass-matrix-only
+    one (the first run's compile time, issue 11 goal 5; the same ``M``).
+    """
     N, n_t = q.shape
     T = np.empty(n_t)
     for k in range(n_t):
-        M = mass_matrix(np.ascontiguousarray(q[:, k]), params)
+        qk = np.ascontiguousarray(q[:, k])
+        M, _h, _g = model_terms(qk, np.ascontiguousarray(qd[:, k]), params)
         acc = 0.0
         for a in range(N):
             for b in range(N):
@@ -169,8 +175,8 @@ def kinetic_energies(q, qd, params):  # pragma: no cover - compiled
 def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     """The jitted, disk-cached ``arm_rhs`` and ``kinetic_energies`` of ``kernels``.
 
-    ``kernels`` is a module with ``forward_dynamics(q, qd, u, free, params)``,
-    ``mass_matrix(q, params)`` and ``model_terms(q, qd, params)``
+    ``kernels`` is a module with ``forward_dynamics(q, qd, u, free, params)`` and
+    ``model_terms(q, qd, params)``
     (``ArmModel.kernels``; its ``SOURCES``, if any, are the files they depend on).
     Also ``driven_rhs`` (held shafts along a reference, servo loops),
     ``driven_dynamics``, ``joint_forces`` and ``hold_series``. Every kinematics
@@ -186,7 +192,6 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     deps = tuple(dict.fromkeys(files))
     glb = dict(globals())
     glb["forward_dynamics"] = kernels.forward_dynamics
-    glb["mass_matrix"] = kernels.mass_matrix
     glb["model_terms"] = kernels.model_terms
     tag = kernels.__name__.rsplit(".", 1)[-1].lstrip("_")  # "entry"
     dyn = jit_cached(clone(driven_dynamics, glb, tag), depends=deps)

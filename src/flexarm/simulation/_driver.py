@@ -1,16 +1,22 @@
 """The run loop shared by the compiled integrators, with its step and time budgets.
 
 A method (:mod:`flexarm.simulation.dop853`, :mod:`flexarm.simulation.radau`) is a
-pair of compiled routines around one right-hand side ``rhs(t, y, seg, data, out)``
-(``seg`` is the index of the current interval between stops, ``data`` any
+pair of routines around one right-hand side ``rhs(t, y, seg, data, out)`` (``seg``
+is the index of the current interval between stops, ``data`` any
 numba-compatible object):
 
-* ``start(y, f, t0, t1, rtol, atol, h_max, first_step, data, state, *extra)``
+* ``start(y, f, t0, t1, rtol, atol, h_max, first_step, data, state, ...)``
   evaluates ``f`` at the start and chooses the first step;
 * ``chunk(state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps,
   y_limit, data, *workspace)`` advances until the samples ``< i_stop`` are filled,
   the span ends, the run fails or ``max_steps`` steps (accepted + rejected) have
-  been taken, filling ``out`` from the method's dense output.
+  been taken, filling ``out`` from the method's dense output;
+
+both inlined into the method's one compiled entry ``step(begin, state, y, f,
+t_eval, out, i_stop, stops, t0, t1, rtol, atol, h_max, first_step, max_steps,
+y_limit, data, *workspace)``, the start if ``begin`` else a chunk: a run loads (or,
+the first time, compiles) one library with one copy of the model kernel, not two
+(start-up, issue 11 goal 5).
 
 Both keep the run in a float64 ``state`` vector whose first eight entries are
 ``[t, h_abs, i_next, seg, nfev, n_accepted, n_rejected, status]``; a chunk resumes
@@ -261,16 +267,15 @@ class Integrator:
 
     Parameters
     ----------
-    start, chunk : numba dispatchers
-        The compiled start and chunk routines of the method (module docstring).
+    step : numba dispatcher
+        The compiled entry of the method (module docstring).
     """
 
     #: Length of the state vector the compiled routines share.
     n_state = 8
 
-    def __init__(self, start: Any, chunk: Any) -> None:
-        self._start = start
-        self._chunk = chunk
+    def __init__(self, step: Any) -> None:
+        self._step = step
 
     def _check(self, run: RunSetup) -> None:
         """Method-specific argument checks (none by default)."""
@@ -278,10 +283,6 @@ class Integrator:
     def _workspace(self, n: int) -> tuple[Any, ...]:
         """Arguments after ``data`` of the chunk routine, for a state of size n."""
         raise NotImplementedError
-
-    def _start_args(self, workspace: tuple[Any, ...]) -> tuple[Any, ...]:
-        """Arguments after ``state`` of the start routine."""
-        return ()
 
     def _finish(self, state: FloatArray) -> None:
         """Read method-specific counters from the state (none by default)."""
@@ -383,9 +384,10 @@ class Integrator:
         buffer = np.full((size + (size < n_t), n), np.nan)
         ws = self._workspace(n)
         t_start = time.perf_counter()
-        self._start(
-            y, f, run.t0, run.t1, run.rtol, run.atol, run.h_max, run.first_step, data,
-            state, *self._start_args(ws),
+        self._step(
+            True, state, y, f, grid.block(0, 0), buffer[:0], 0, run.stops, run.t0,
+            run.t1, run.rtol, run.atol, run.h_max, run.first_step, 0, float(y_limit),
+            data, *ws,
         )  # fmt: skip
         k = max(1, min(int(n_chunks), n_t))
         bounds = np.linspace(0, n_t, k + 1).round().astype(np.int64)[1:]
@@ -468,9 +470,10 @@ class Integrator:
             taken = int(state[5] + state[6])
             cap = steps if math.isinf(wall) else min(steps, taken + quantum[0])
             t_call = time.perf_counter()
-            self._chunk(
-                state, y, f, te, out, int(i_stop), run.stops, run.rtol, run.atol,
-                run.h_max, cap, float(y_limit), data, *ws,
+            self._step(
+                False, state, y, f, te, out, int(i_stop), run.stops, run.t0, run.t1,
+                run.rtol, run.atol, run.h_max, run.first_step, cap, float(y_limit),
+                data, *ws,
             )  # fmt: skip
             if state[7] != -3 or cap >= steps:
                 return
@@ -499,8 +502,8 @@ def compiled_method(
 ) -> Any:
     """The method ``cls`` compiled around ``rhs``, reused for the same ``rhs``.
 
-    ``names`` (callees first) end with the method's start and chunk routines; they
-    and ``inline``, ``cache``, ``depends`` are those of
+    ``names`` (callees first) end with the method's compiled entry (module
+    docstring); they and ``inline``, ``cache``, ``depends`` are those of
     :func:`~flexarm.simulation._jit.compile_around`.
     """
     key = (cls, rhs, cache)
@@ -508,5 +511,5 @@ def compiled_method(
         glb = compile_around(
             rhs, namespace, names, inline=inline, cache=cache, depends=depends
         )
-        _COMPILED[key] = cls(glb[names[-2]], glb[names[-1]])
+        _COMPILED[key] = cls(glb[names[-1]])
     return _COMPILED[key]

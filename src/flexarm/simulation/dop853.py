@@ -260,11 +260,12 @@ def _stages(K, first, last, t, h, y, ytmp, seg, data, A, C):  # pragma: no cover
 
 def _dop853_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state):
     """Evaluate ``f`` at the start and choose the first step; fills ``state``."""
-    _rhs(t0, y, 0, data, f)
+    seg = np.int64(0)  # typed as in a chunk: one compile of the right-hand side
+    _rhs(t0, y, seg, data, f)
     if first_step > 0.0:
         h = min(first_step, h_max)
     else:
-        h = _initial_step(t0, y, f, t_bound, rtol, atol, h_max, 0, data, 7)
+        h = _initial_step(t0, y, f, t_bound, rtol, atol, h_max, seg, data, 7)
     state[0] = t0
     state[1] = h
     state[2] = 0.0
@@ -276,6 +277,21 @@ def _dop853_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state)
     state[8] = 0.0
     state[9] = 0.0
     state[10] = 0.0
+
+
+def _dop853_step(
+    begin, state, y, f, t_eval, out, i_stop, stops, t0, t_bound, rtol, atol, h_max,
+    first_step, max_steps, y_limit, data, A, B, C, E3, E5, D, F, y_old,
+):  # pragma: no cover - compiled  # fmt: skip
+    """The start (``begin``) or a chunk of a run: the method's one compiled entry
+    (:class:`~flexarm.simulation._driver.Integrator`)."""
+    if begin:
+        _dop853_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state)
+    else:
+        _dop853_chunk(
+            state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps,
+            y_limit, data, A, B, C, E3, E5, D, F, y_old,
+        )  # fmt: skip
 
 
 def _rhs(t, y, seg, data, out):  # pragma: no cover - placeholder, replaced per compile
@@ -301,9 +317,12 @@ class Dop853Integrator(_driver.Integrator):
 _NAMESPACE = globals()
 _COMPILED_NAMES = (
     "_rms", "_initial_step", "_advance", "_stages", "_dense_sample", "_dop853_start",
+    "_dop853_chunk", "_dop853_step",
+)  # fmt: skip
+_INLINE = (
+    "_rms", "_initial_step", "_advance", "_stages", "_dense_sample", "_dop853_start",
     "_dop853_chunk",
 )  # fmt: skip
-_INLINE = ("_rms", "_initial_step", "_advance", "_stages", "_dense_sample")
 
 
 def make_integrator(

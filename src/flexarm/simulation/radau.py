@@ -545,6 +545,22 @@ def _radau_chunk(
     state[17] = h_step
 
 
+def _radau_step(
+    begin, state, y, f, t_eval, out, i_stop, stops, t0, t_bound, rtol, atol, h_max,
+    first_step, max_steps, y_limit, data, J, LUr, pivr, LUc, pivc, Q, T, TI, c, E, P,
+    mus, y_old,
+):  # pragma: no cover - compiled  # fmt: skip
+    """The start (``begin``) or a chunk of a run: the method's one compiled entry
+    (:class:`~flexarm.simulation._driver.Integrator`)."""
+    if begin:
+        _radau_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state, J)
+    else:
+        _radau_chunk(
+            state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps,
+            y_limit, data, J, LUr, pivr, LUc, pivc, Q, T, TI, c, E, P, mus, y_old,
+        )  # fmt: skip
+
+
 def _radau_sample(out, i, t_sample, t, h, y, Q):  # pragma: no cover - compiled
     """``out[i] = y(t_sample)`` from the collocation polynomial ``Q`` (n, 3) of the
     step ``h`` from ``(t, y)``: ``y + Q [x, x^2, x^3]``, ``x = (t_sample - t) / h``."""
@@ -567,8 +583,8 @@ class RadauIntegrator(_driver.Integrator):
 
     n_state = _N_STATE
 
-    def __init__(self, start: Any, chunk: Any) -> None:
-        super().__init__(start, chunk)
+    def __init__(self, step: Any) -> None:
+        super().__init__(step)
         #: Jacobian evaluations and LU factorisations of the last run.
         self.last_njev = 0
         self.last_nlu = 0
@@ -588,9 +604,6 @@ class RadauIntegrator(_driver.Integrator):
             co.T, co.TI, co.c, co.E, co.P, mus, np.zeros(n),
         )  # fmt: skip
 
-    def _start_args(self, workspace: tuple[Any, ...]) -> tuple[Any, ...]:
-        return workspace[:1]  # the Jacobian, evaluated at the start
-
     def _finish(self, state: FloatArray) -> None:
         self.last_njev = int(state[13])
         self.last_nlu = int(state[15])
@@ -600,11 +613,12 @@ _NAMESPACE = globals()
 _COMPILED_NAMES = (
     "_rms", "_initial_step", "_advance", "_lu_factor", "_lu_solve", "_fd_jacobian",
     "_factor_systems", "_newton", "_newton_start", "_predict_factor", "_radau_sample",
-    "_radau_start", "_radau_chunk",
+    "_radau_start", "_radau_chunk", "_radau_step",
 )  # fmt: skip
 # inlined into their callers (see compile_around; measured ~22 s -> ~16 s for the arm)
 _INLINE = (
     "_newton", "_fd_jacobian", "_initial_step", "_rms", "_advance", "_radau_sample",
+    "_radau_start", "_radau_chunk",
 )  # fmt: skip
 
 
