@@ -24,7 +24,6 @@ import contextlib
 import contextvars
 import functools
 import hashlib
-import inspect
 import os
 import types
 from collections.abc import Callable, Iterator, Sequence
@@ -60,15 +59,18 @@ def clone(func: Callable[..., Any], glb: dict[str, Any], suffix: str) -> Any:
 
 
 def _fingerprint(func: Any, files: Sequence[str]) -> str:
-    """A short hash of ``func``'s source and of the source ``files``."""
+    """A short hash of ``func``'s source file and of the source ``files``.
+
+    The whole file of ``func`` is hashed (reading it costs less than
+    ``inspect.getsource``: start-up); a function without one hashes its bytecode.
+    """
+    code = getattr(func, "py_func", func).__code__
+    own = code.co_filename
     h = hashlib.sha256()
     for path in dict.fromkeys((__file__, *files)):
         h.update(Path(path).read_bytes())
-    py = getattr(func, "py_func", func)
-    try:
-        h.update(inspect.getsource(py).encode())
-    except (OSError, TypeError):
-        h.update(py.__code__.co_code)
+    # the function's own file, or its bytecode without one (exec'd code)
+    h.update(Path(own).read_bytes() if os.path.isfile(own) else code.co_code)
     return h.hexdigest()[:10]
 
 

@@ -33,6 +33,12 @@ The compiled-kernel cache (issue 11, instant start). :func:`install_cache`, call
   of them, only numba's runtime (NRT) for its arrays. A load here initialises the
   runtime only; a compile, which needs the registries, refreshes them itself
   (numba's compiler does), so a cache miss compiles as before.
+* **A cache load without parsing the linkable copy.** numba stores with each
+  cached function its machine code and, for linking it into later compiles, its
+  LLVM bitcode (with a copy of every kernel it calls), and parses that bitcode at
+  every load: about half the load. Loaded from flexarm's cache, the bitcode is
+  parsed only if something needs it: a compile that links the function, or a symbol
+  lookup the function's own entry points (registered at the load) do not answer.
 * **No SciPy for cached code.** numba's first compile or cache load imports its
   ``np.linalg`` support, which imports ``scipy.linalg`` (0.3–1.3 s) only to check
   that BLAS is there. flexarm's kernels call no BLAS; the check is made without the
@@ -47,6 +53,7 @@ does not change the machine code.
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import functools
 import hashlib
 import importlib.abc
@@ -55,6 +62,7 @@ import os
 import sys
 import time
 import types
+import weakref
 from pathlib import Path
 from typing import Any
 
@@ -187,6 +195,7 @@ def _configure_numba() -> None:
         _prune_daily(root)
     _install_index(caching, root)
     _install_lean_load(caching)
+    _install_lazy_bitcode()
     _install_blas_check(CPUContext)
 
 
@@ -282,7 +291,7 @@ def _install_index(caching: Any, root: Path | None) -> None:
 
 def _install_lean_load(caching: Any) -> None:
     """A cache load that initialises numba's runtime only (module docstring)."""
-    cache = getattr(caching, "Cache", None)
+    cache: Any = getattr(caching, "Cache", None)
     original = getattr(cache, "load_overload", None)
     if original is None or getattr(original, "_flexarm", False):  # pragma: no cover
         return
@@ -293,11 +302,124 @@ def _install_lean_load(caching: Any) -> None:
 
     def load_overload(self: Any, sig: Any, target_context: Any) -> Any:
         rtsys.initialize(target_context)  # what the machine code calls into
-        with self._guard_against_spurious_io_errors():
-            return self._load_overload(sig, target_context)
+        token = _LAZY.set(bool(getattr(self._cache_file, "_ours", False)))
+        try:
+            with self._guard_against_spurious_io_errors():
+                return self._load_overload(sig, target_context)
+        finally:
+            _LAZY.reset(token)
 
     load_overload._flexarm = True  # type: ignore[attr-defined]
     cache.load_overload = load_overload
+
+
+#: True while a function of flexarm's cache loads (its bitcode may wait).
+_LAZY: contextvars.ContextVar[bool] = contextvars.ContextVar(
+    "flexarm_lazy_bitcode", default=False
+)
+#: The entry points of the function being rebuilt from the cache.
+_ENTRY_POINTS: contextvars.ContextVar[tuple[str, ...]] = contextvars.ContextVar(
+    "flexarm_entry_points", default=()
+)
+#: Libraries loaded without parsing their bitcode yet (weak references).
+_PENDING: list[Any] = []
+
+
+def _parse_bitcode(library: Any) -> None:
+    """Parse a lazily loaded library's bitcode and register its symbols (what
+    numba's load does at once)."""
+    import llvmlite.binding as ll
+
+    bitcode = library.__dict__.pop("_flexarm_bitcode", None)
+    if bitcode is not None:
+        library._shared_module = ll.parse_bitcode(bitcode)
+        library._codegen._engine._load_defined_symbols(library._shared_module)
+
+
+def _parse_pending() -> None:
+    """:func:`_parse_bitcode` of every library still waiting."""
+    while _PENDING:
+        library = _PENDING.pop()()
+        if library is not None:
+            _parse_bitcode(library)
+
+
+def _install_lazy_bitcode() -> None:
+    """Loads from flexarm's cache parse their bitcode on demand (module docstring)."""
+    try:
+        from numba.core import codegen, compiler
+    except ImportError:  # pragma: no cover - another numba
+        return
+    library_cls: Any = getattr(codegen, "CPUCodeLibrary", None)
+    engine_cls: Any = getattr(codegen, "JitEngine", None)
+    result_cls: Any = getattr(compiler, "CompileResult", None)
+    needed = (
+        (library_cls, "_unserialize"),
+        (library_cls, "_get_module_for_linking"),
+        (engine_cls, "is_symbol_defined"),
+        (result_cls, "_rebuild"),
+    )
+    if any(not hasattr(cls, name) for cls, name in needed):  # pragma: no cover
+        return
+    if getattr(library_cls._unserialize, "_flexarm", False):  # pragma: no cover
+        return
+    unserialize = library_cls._unserialize.__func__
+    rebuild = result_cls._rebuild.__func__
+    linking = library_cls._get_module_for_linking
+    defined = engine_cls.is_symbol_defined
+
+    def _rebuild(
+        cls: Any, target_context: Any, libdata: Any, fndesc: Any, *rest: Any
+    ) -> Any:
+        names: tuple[str, ...] = ()
+        if _LAZY.get():
+            names = tuple(
+                n
+                for n in (
+                    getattr(fndesc, "llvm_func_name", None),
+                    getattr(fndesc, "llvm_cpython_wrapper_name", None),
+                )
+                if n
+            )
+        token = _ENTRY_POINTS.set(names)
+        try:
+            return rebuild(cls, target_context, libdata, fndesc, *rest)
+        finally:
+            _ENTRY_POINTS.reset(token)
+
+    def _unserialize(cls: Any, codegen: Any, state: Any) -> Any:
+        name, kind, data = state
+        names = _ENTRY_POINTS.get()
+        if kind != "object" or not names:
+            return unserialize(cls, codegen, state)
+        object_code, shared_bitcode = data
+        self = codegen.create_library(name)
+        self.enable_object_caching()
+        self._set_compiled_object(object_code)
+        self._flexarm_bitcode = shared_bitcode
+        self._finalize_final_module()
+        # what the rebuild asks for at once; any other symbol parses the bitcode
+        codegen._engine._defined_symbols.update(names)
+        _PENDING.append(weakref.ref(self))
+        return self
+
+    def _get_module_for_linking(self: Any) -> Any:
+        _parse_bitcode(self)
+        return linking(self)
+
+    def is_symbol_defined(self: Any, name: str) -> bool:
+        if defined(self, name):
+            return True
+        if not _PENDING:
+            return False
+        _parse_pending()
+        return bool(defined(self, name))
+
+    _unserialize._flexarm = True  # type: ignore[attr-defined]
+    result_cls._rebuild = classmethod(_rebuild)
+    library_cls._unserialize = classmethod(_unserialize)
+    library_cls._get_module_for_linking = _get_module_for_linking
+    engine_cls.is_symbol_defined = is_symbol_defined
 
 
 def _install_blas_check(cpu_context: type) -> None:

@@ -198,4 +198,3 @@ def _mass_matrix(model: Any, q: FloatArray) -> FloatArray:
     M = np.diag(2.0 * T[:N])
     M[a, b] = M[b, a] = T[N:] - T[a] - T[b]
     return M
-
