@@ -23,7 +23,6 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import functools
-import hashlib
 import os
 import types
 from collections.abc import Callable, Iterator, Sequence
@@ -64,6 +63,8 @@ def _fingerprint(func: Any, files: Sequence[str]) -> str:
     The whole file of ``func`` is hashed (reading it costs less than
     ``inspect.getsource``: start-up); a function without one hashes its bytecode.
     """
+    import hashlib  # here: importing it costs a command without numba ~10 ms
+
     code = getattr(func, "py_func", func).__code__
     own = code.co_filename
     h = hashlib.sha256()

@@ -55,7 +55,6 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import functools
-import hashlib
 import importlib.abc
 import importlib.util
 import os
@@ -238,6 +237,8 @@ def _install_locator(caching: Any, directory: Path) -> None:
 @functools.cache
 def _content_hash(path: str) -> str:
     """A short hash of the content of the source file ``path``."""
+    import hashlib
+
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:12]
 
 
@@ -265,6 +266,8 @@ def _install_index(caching: Any, root: Path | None) -> None:
             )
 
         def save(self, key: Any, data: Any) -> None:
+            import hashlib
+
             text = repr(key)
             if not self._ours or " at 0x" in text:
                 # not flexarm's cache (the user's functions: numba's own naming),

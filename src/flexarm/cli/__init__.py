@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
-import traceback
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -151,6 +150,13 @@ def _show_warning(
         _default_showwarning(message, category, filename, lineno, file, line)
 
 
+def _print_traceback(err: BaseException) -> None:
+    """The traceback of ``err`` on stderr (``--debug``; imported only then)."""
+    import traceback
+
+    traceback.print_exception(err, file=sys.stderr)
+
+
 def _one_line(err: BaseException) -> str:
     text = str(err) or type(err).__name__
     return " ".join(text.split())
@@ -208,7 +214,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         status, err_ = 1, err
     except Exception as err:  # a bug: one line, the traceback only with --debug
         if debug:
-            traceback.print_exception(err, file=sys.stderr)
+            _print_traceback(err)
         print(
             f"flexarm: internal error: {type(err).__name__}: {_one_line(err)} "
             "(run with --debug for the traceback)",
@@ -216,7 +222,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         return 1
     if debug:
-        traceback.print_exception(err_, file=sys.stderr)
+        _print_traceback(err_)
     if isinstance(err_, FileNotFoundError):
         name = err_.filename or _one_line(err_)
         where = Path(str(name)).parent

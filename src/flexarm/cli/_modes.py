@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from collections.abc import Sequence
@@ -237,6 +236,8 @@ def run(args: argparse.Namespace) -> int:
         fig.savefig(links_plot, dpi=120)
 
     if args.json:
+        import json
+
         sys.stdout.write(json.dumps(report, allow_nan=False) + "\n")
     else:
         theta_text = "fully stretched" if theta is None else f"theta_ref = {theta} rad"
