@@ -98,6 +98,11 @@ def bench_start(cold: bool = True) -> list[str]:
             f"{GOAL_SIMULATE} s {_mark(t_sim, GOAL_SIMULATE)}; "
             f"{t_sim - floor_nb:+.3f} s over importing numpy and numba)"
         )
+        t_paper = _median([*simulate, "--scenario", "paper", "--shafts", "held"], env)
+        lines.append(
+            f"  ... the paper's scenario, held shafts: {t_paper:.3f} s "
+            f"({t_paper - floor_nb:+.3f} s over importing numpy and numba)"
+        )
         if cold:
             cache = Path(tmp) / "empty-cache"
             t_cold = _wall(simulate, {**env, "FLEXARM_CACHE_DIR": str(cache)})

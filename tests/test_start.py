@@ -230,3 +230,54 @@ def test_flexarm_simulate_imports_no_scipy_submodule(tmp_path: Path) -> None:
     assert not any(
         got[m] for m in ("scipy.linalg", "scipy.integrate", "scipy.optimize")
     )
+
+
+def test_a_cached_kernel_links_into_a_later_compile(tmp_path: Path) -> None:
+    """A kernel loaded from flexarm's cache (without numba's registries and
+    without parsing its linkable bitcode, flexarm._kernel_cache) still links into a
+    function compiled afterwards, and is counted as a cache hit.
+
+    Reference: Sylvester's law of inertia, the negative eigenvalues of a diagonal
+    matrix are its negative entries.
+    """
+    code = (
+        "import numpy as np, numba\n"
+        "from flexarm.modal.count import _negative_pivots as k\n"
+        "d = np.diag([2.0, -1.0, -3.0])\n"
+        "n = k(d, 3, 0)\n"
+        "g = k.compiled\n"
+        "f = numba.njit(lambda a: g(a, 3, 0) + 10)\n"  # links g's library
+        "s = g.stats\n"
+        "m = f(np.diag([-2.0, -1.0, 3.0]))\n"
+        "print(n, m, len(s.cache_hits), len(s.cache_misses))\n"
+    )
+    env = {**os.environ, "FLEXARM_CACHE_DIR": str(tmp_path), "FLEXARM_JIT": "1"}
+    env.pop("NUMBA_CACHE_DIR", None)
+    runs = [
+        subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=True,
+            env=env,
+        ).stdout.split()
+        for _ in range(2)
+    ]  # fmt: skip
+    # k's overloads (called from Python, and from f with constant arguments) are
+    # compiled, then loaded and linked into f's new compile
+    assert runs[0] == ["2", "12", "0", "2"]
+    assert runs[1] == ["2", "12", "2", "0"]
+
+
+def test_choose_method_mass_matrix_is_the_models() -> None:
+    """The mass matrix ``choose_method`` polarises from the kinetic energy equals
+    the model's own mass-matrix kernel (``ArmModel.mass_matrix``) to rounding."""
+    import numpy as np
+
+    from flexarm.simulation.method import _mass_matrix
+
+    model = flexarm.assemble_model(flexarm.load_arm(ARM))
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        q = 0.3 * rng.standard_normal(model.n_q)
+        want = model.mass_matrix(q)
+        got = _mass_matrix(model, q)
+        assert np.allclose(got, want, rtol=0.0, atol=1e-14 * np.abs(want).max())
+        assert np.array_equal(got, got.T)
