@@ -45,6 +45,20 @@ def _imports(code: str, env: dict[str, str] | None = None) -> dict[str, object]:
 CLI = tuple(f"flexarm.cli._{name}" for name in ("modes", "simulate", "reproduce"))
 
 
+def _twice(code: str, cache: Path) -> list[list[str]]:
+    """The words ``code`` prints in two new interpreters in turn, compiled kernels
+    enabled and cached in ``cache`` (the first compiles, the second loads)."""
+    env = {**os.environ, "FLEXARM_CACHE_DIR": str(cache), "FLEXARM_JIT": "1"}
+    env.pop("NUMBA_CACHE_DIR", None)
+    return [
+        subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=True,
+            env=env,
+        ).stdout.split()
+        for _ in range(2)
+    ]  # fmt: skip
+
+
 def test_cache_root_follows_the_environment(tmp_path: Path) -> None:
     home = Path.home()
     assert _jit.cache_root({"FLEXARM_CACHE_DIR": str(tmp_path)}) == tmp_path
@@ -161,15 +175,7 @@ def test_flexarm_kernels_are_cached_in_the_cache_dir_and_reloaded(
         return {p.name: p.stat().st_mtime for p in found}
 
     before = tree()
-    env = {**os.environ, "FLEXARM_CACHE_DIR": str(tmp_path), "FLEXARM_JIT": "1"}
-    env.pop("NUMBA_CACHE_DIR", None)
-    runs = [
-        subprocess.run(
-            [sys.executable, "-c", code], capture_output=True, text=True, check=True,
-            env=env,
-        ).stdout.split()
-        for _ in range(2)
-    ]  # fmt: skip
+    runs = _twice(code, tmp_path)
     # one negative eigenvalue of diag(2, -1, 3); compiled, then loaded from the cache
     assert runs[0] == ["1", "0", "1"]
     assert runs[1] == ["1", "1", "0"]
@@ -251,15 +257,7 @@ def test_a_cached_kernel_links_into_a_later_compile(tmp_path: Path) -> None:
         "m = f(np.diag([-2.0, -1.0, 3.0]))\n"
         "print(n, m, len(s.cache_hits), len(s.cache_misses))\n"
     )
-    env = {**os.environ, "FLEXARM_CACHE_DIR": str(tmp_path), "FLEXARM_JIT": "1"}
-    env.pop("NUMBA_CACHE_DIR", None)
-    runs = [
-        subprocess.run(
-            [sys.executable, "-c", code], capture_output=True, text=True, check=True,
-            env=env,
-        ).stdout.split()
-        for _ in range(2)
-    ]  # fmt: skip
+    runs = _twice(code, tmp_path)
     # k's overloads (called from Python, and from f with constant arguments) are
     # compiled, then loaded and linked into f's new compile
     assert runs[0] == ["2", "12", "0", "2"]
