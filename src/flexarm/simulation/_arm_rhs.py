@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from flexarm.dynamics import _entry, _kernels
-from flexarm.dynamics._entry import forward_dynamics, model_terms
+from flexarm.dynamics._entry import forward_dynamics_into, model_terms
 from flexarm.dynamics._kernels import _applied_forces, _solve_free
 from flexarm.simulation import _reference
 from flexarm.simulation._jit import clone, jit_cached
@@ -43,13 +43,11 @@ def arm_rhs(t, y, seg, data, out):  # pragma: no cover - compiled
     """
     params, free, start, value, slope = data
     N = y.shape[0] // 2
-    q = y[:N].copy()
-    qd = y[N:].copy()
     u = value[seg] + (t - start[seg]) * slope[seg]
-    qdd = forward_dynamics(q, qd, u, free, params)
+    # the kernel reads the views of y and writes qdd into out's lower half: no copies
+    forward_dynamics_into(y[:N], y[N:], u, free, params, out[N:])
     for k in range(N):
-        out[k] = qd[k]
-        out[N + k] = qdd[k]
+        out[k] = y[N + k]
 
 
 def driven_dynamics(q, qd, u, free, qdd_held, params):  # pragma: no cover - compiled
@@ -175,8 +173,8 @@ def kinetic_energies(q, qd, params):  # pragma: no cover - compiled
 def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     """The jitted, disk-cached ``arm_rhs`` and ``kinetic_energies`` of ``kernels``.
 
-    ``kernels`` is a module with ``forward_dynamics(q, qd, u, free, params)`` and
-    ``model_terms(q, qd, params)``
+    ``kernels`` is a module with ``forward_dynamics_into(q, qd, u, free, params,
+    out)`` and ``model_terms(q, qd, params)``
     (``ArmModel.kernels``; its ``SOURCES``, if any, are the files they depend on).
     Also ``driven_rhs`` (held shafts along a reference, servo loops),
     ``driven_dynamics``, ``joint_forces`` and ``hold_series``. Every kinematics
@@ -191,7 +189,7 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     )
     deps = tuple(dict.fromkeys(files))
     glb = dict(globals())
-    glb["forward_dynamics"] = kernels.forward_dynamics
+    glb["forward_dynamics_into"] = kernels.forward_dynamics_into
     glb["model_terms"] = kernels.model_terms
     tag = kernels.__name__.rsplit(".", 1)[-1].lstrip("_")  # "entry"
     dyn = jit_cached(clone(driven_dynamics, glb, tag), depends=deps)
