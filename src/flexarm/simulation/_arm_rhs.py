@@ -28,6 +28,7 @@ __all__ = [
     "compiled",
     "driven_dynamics",
     "driven_rhs",
+    "energy_mass_matrix",
     "hold_series",
     "joint_forces",
     "kinetic_energies",
@@ -167,6 +168,31 @@ def kinetic_energies(q, qd, params):  # pragma: no cover - compiled
                 acc += qd[a, k] * M[a, b] * qd[b, k]
         T[k] = 0.5 * acc
     return T
+
+
+def energy_mass_matrix(
+    q: np.ndarray, params: Any, kernels: types.ModuleType = _entry
+) -> np.ndarray:
+    """``M(q)`` [kg m^2, ...], shape (N, N), from the run's kinetic-energy kernel.
+
+    By polarisation of ``T(qd) = 1/2 qd^T M(q) qd`` (:func:`kinetic_energies`,
+    MODEL.md §4): ``M_aa = 2 T(e_a)``, ``M_ab = T(e_a + e_b) - T(e_a) - T(e_b)``,
+    all in one call. A run's output (the energy column) loads that kernel anyway, so
+    what the run needs of ``M`` before it starts (``choose_method``, the modal
+    integrator's basis) loads, or compiles, no mass-matrix kernel of its own
+    (start-up, issue 11 goal 5); the entries agree with ``ArmModel.mass_matrix`` to
+    rounding (a few 1e-16 of the diagonal).
+    """
+    q = np.asarray(q, dtype=float)
+    N = q.size
+    a, b = np.triu_indices(N, 1)
+    eye = np.eye(N)
+    qd = np.hstack([eye, eye[:, a] + eye[:, b]])  # e_a, then e_a + e_b
+    cols = np.ascontiguousarray(np.repeat(q[:, None], qd.shape[1], axis=1))
+    T = compiled(kernels)["kinetic_energies"](cols, np.ascontiguousarray(qd), params)
+    M = np.diag(2.0 * T[:N])
+    M[a, b] = M[b, a] = T[N:] - T[a] - T[b]
+    return M
 
 
 @cache

@@ -206,26 +206,8 @@ def _damped_flow(model: Any, free: np.ndarray, q0: FloatArray) -> bool:
 
 
 def _mass_matrix(model: Any, q: FloatArray) -> FloatArray:
-    """``M(q)`` [kg m^2, ...], shape (N, N), from the run's kinetic-energy kernel.
+    """``M(q)`` (N, N) of ``model`` from the run's kinetic-energy kernel
+    (:func:`flexarm.simulation._arm_rhs.energy_mass_matrix`)."""
+    from flexarm.simulation._arm_rhs import energy_mass_matrix
 
-    By polarisation of ``T(qd) = 1/2 qd^T M(q) qd`` (the compiled
-    ``kinetic_energies`` of :mod:`flexarm.simulation._arm_rhs`, MODEL.md §4):
-    ``M_aa = 2 T(e_a)``, ``M_ab = T(e_a + e_b) - T(e_a) - T(e_b)``, all in one call.
-    The run's output (the energy column) loads that kernel anyway, so choosing the
-    method loads, or compiles, no mass-matrix kernel of its own (start-up, issue 11
-    goal 5); the off-diagonal entries agree with ``model.mass_matrix(q)`` to
-    rounding (a few 1e-16 of the diagonal).
-    """
-    from flexarm.simulation._arm_rhs import compiled
-
-    N = q.size
-    a, b = np.triu_indices(N, 1)
-    eye = np.eye(N)
-    qd = np.hstack([eye, eye[:, a] + eye[:, b]])  # e_a, then e_a + e_b
-    cols = np.ascontiguousarray(np.repeat(q[:, None], qd.shape[1], axis=1))
-    T = compiled(model.kernels)["kinetic_energies"](
-        cols, np.ascontiguousarray(qd), model.kernel_params
-    )
-    M = np.diag(2.0 * T[:N])
-    M[a, b] = M[b, a] = T[N:] - T[a] - T[b]
-    return M
+    return energy_mass_matrix(q, model.kernel_params, model.kernels)

@@ -439,7 +439,7 @@ def modal_basis(
     (identity, zero frequencies: the plain equations), so that the run itself
     reports the failure.
     """
-    from flexarm.dynamics import _entry
+    from flexarm.simulation._arm_rhs import energy_mass_matrix
 
     free = np.asarray(free, dtype=bool)
     idx = np.flatnonzero(free).astype(np.int64)
@@ -464,7 +464,7 @@ def modal_basis(
         )  # fmt: skip
 
     ok = False
-    M0 = _entry.mass_matrix(np.ascontiguousarray(q_ref), params)[np.ix_(idx, idx)]
+    M0 = energy_mass_matrix(q_ref, params)[np.ix_(idx, idx)]
     K0 = np.asarray(params.stiffness_matrix, dtype=float)[np.ix_(idx, idx)]
     D0 = np.diag(np.asarray(params.damping_diag, dtype=float)[idx])
     trivial = basis(np.eye(nf), np.eye(nf), np.zeros(nf))
