@@ -132,12 +132,12 @@ class ArmModel:
         """Number of links n."""
         return len(self.modes)
 
-    @property
+    @cached_property
     def modes_per_link(self) -> tuple[int, ...]:
         """Assumed modes kept per link ``(m_1, .., m_n)``."""
         return tuple(lm.n_modes for lm in self.modes)
 
-    @property
+    @cached_property
     def n_q(self) -> int:
         """Number of generalised coordinates ``N = n + sum m_i``."""
         return self.n_links + sum(self.modes_per_link)

@@ -14,6 +14,7 @@ import types
 from functools import cache
 from typing import Any
 
+import numba
 import numpy as np
 
 from flexarm.dynamics import _entry, _kernels
@@ -59,6 +60,11 @@ def driven_dynamics(q, qd, u, free, qdd_held, params):  # pragma: no cover - com
     the reference on the held entries (``free[k]`` False). NaN if ``M_ff`` is not
     positive definite.
     """
+    return _driven_terms(q, qd, u, free, qdd_held, params)[0]
+
+
+def _driven_terms(q, qd, u, free, qdd_held, params):  # pragma: no cover - compiled
+    """``(qdd, M, h, g)`` of :func:`driven_dynamics`: the model's terms come along."""
     N = q.shape[0]
     n = u.shape[0]
     M, h, g = model_terms(q, qd, params)
@@ -73,13 +79,13 @@ def driven_dynamics(q, qd, u, free, qdd_held, params):  # pragma: no cover - com
     for k in range(n):
         if not free[k]:
             qdd[k] = qdd_held[k]
-    return qdd
+    return qdd, M, h, g
 
 
-def joint_forces(q, qd, qdd, params):  # pragma: no cover - compiled
-    """``M qdd + h + D qd + K q + g`` [N m, N], shape (N,): what ``Q u`` must equal."""
+def _joint_forces(q, qd, qdd, M, h, g, params):  # pragma: no cover - compiled
+    """``M qdd + h + D qd + K q + g`` [N m, N], shape (N,), what ``Q u`` must equal,
+    from the model's terms ``M``, ``h``, ``g`` at ``(q, qd)``."""
     N = q.shape[0]
-    M, h, g = model_terms(q, qd, params)
     out = _applied_forces(q, qd, np.zeros(0), h, g, params)  # -(h + D qd + K q + g)
     for a in range(N):
         acc = -out[a]
@@ -89,11 +95,18 @@ def joint_forces(q, qd, qdd, params):  # pragma: no cover - compiled
     return out
 
 
+def joint_forces(q, qd, qdd, params):  # pragma: no cover - compiled
+    """``M qdd + h + D qd + K q + g`` [N m, N], shape (N,): what ``Q u`` must equal."""
+    M, h, g = model_terms(q, qd, params)
+    return _joint_forces(q, qd, qdd, M, h, g, params)
+
+
 def hold_series(q, qd, u, free, thdd, params):  # pragma: no cover - compiled
     """``(M qdd + h + D qd + K q + g)_i - u_i`` on the held joints, (n, n_t).
 
     ``q``, ``qd`` (N, n_t), ``u``, ``thdd`` (n, n_t): per sample, ``qdd`` from
-    :func:`driven_dynamics`; zero on free joints.
+    :func:`driven_dynamics`, with one evaluation of the model's terms for both;
+    zero on free joints.
     """
     n, n_t = u.shape
     out = np.zeros((n, n_t))
@@ -101,10 +114,10 @@ def hold_series(q, qd, u, free, thdd, params):  # pragma: no cover - compiled
         qk = np.ascontiguousarray(q[:, k])
         qdk = np.ascontiguousarray(qd[:, k])
         uk = np.ascontiguousarray(u[:, k])
-        qdd = driven_dynamics(
+        qdd, M, h, g = _driven_terms(
             qk, qdk, uk, free, np.ascontiguousarray(thdd[:, k]), params
         )
-        f = joint_forces(qk, qdk, qdd, params)
+        f = _joint_forces(qk, qdk, qdd, M, h, g, params)
         for i in range(n):
             if not free[i]:
                 out[i, k] = f[i] - uk[i]
@@ -185,14 +198,23 @@ def energy_mass_matrix(
     """
     q = np.asarray(q, dtype=float)
     N = q.size
-    a, b = np.triu_indices(N, 1)
-    eye = np.eye(N)
-    qd = np.hstack([eye, eye[:, a] + eye[:, b]])  # e_a, then e_a + e_b
-    cols = np.ascontiguousarray(np.repeat(q[:, None], qd.shape[1], axis=1))
-    T = compiled(kernels)["kinetic_energies"](cols, np.ascontiguousarray(qd), params)
+    a, b, qd = _polarisation(N)
+    cols = np.empty(qd.shape)
+    cols[:] = q[:, None]
+    T = compiled(kernels)["kinetic_energies"](cols, qd, params)
     M = np.diag(2.0 * T[:N])
     M[a, b] = M[b, a] = T[N:] - T[a] - T[b]
     return M
+
+
+@cache
+def _polarisation(N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(a, b, qd)`` of :func:`energy_mass_matrix`: the pairs ``a < b`` and the
+    rates (N, N + N (N - 1) / 2), ``e_a`` then ``e_a + e_b``; shared, not to be
+    written (a read-only array would be another type to the compiled kernel)."""
+    a, b = np.triu_indices(N, 1)
+    eye = np.eye(N)
+    return a, b, np.ascontiguousarray(np.hstack([eye, eye[:, a] + eye[:, b]]))
 
 
 @cache
@@ -218,6 +240,8 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     glb["forward_dynamics_into"] = kernels.forward_dynamics_into
     glb["model_terms"] = kernels.model_terms
     tag = kernels.__name__.rsplit(".", 1)[-1].lstrip("_")  # "entry"
+    for helper in (_driven_terms, _joint_forces):  # compiled into their callers
+        glb[helper.__name__] = numba.njit(nogil=True)(clone(helper, glb, tag))
     dyn = jit_cached(clone(driven_dynamics, glb, tag), depends=deps)
     glb["driven_dynamics"] = dyn
     forces = jit_cached(clone(joint_forces, glb, tag), depends=deps)

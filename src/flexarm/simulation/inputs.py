@@ -25,6 +25,7 @@ import csv
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -138,10 +139,11 @@ class TorqueTable:
         edges = np.concatenate([[t0], inner, [t1]])
         a, b = edges[:-1], edges[1:]
         # the function is linear on each piece: fit the line through two inner points
-        ua = self.evaluate(a + (b - a) / 3.0)
-        ub = self.evaluate(a + 2.0 * (b - a) / 3.0)
-        slope = (ub - ua) / ((b - a) / 3.0)[:, None]
-        value = ua - slope * ((b - a) / 3.0)[:, None]
+        third = (b - a) / 3.0
+        u = self.evaluate(np.concatenate([a + third, a + 2.0 * (b - a) / 3.0]))
+        ua, ub = u[: a.size], u[a.size :]
+        slope = (ub - ua) / third[:, None]
+        value = ua - slope * third[:, None]
         return (
             np.ascontiguousarray(inner),
             np.ascontiguousarray(a),
@@ -202,8 +204,9 @@ def _time(name: str, value: object, *, positive: bool = False) -> float:
     return t
 
 
+@cache
 def zero_torque(n_joints: int) -> TorqueTable:
-    """``u = 0`` for all t, shape (n,)."""
+    """``u = 0`` for all t, shape (n,) (one immutable table per ``n``)."""
     return TorqueTable(
         times=np.zeros(1), values=np.zeros((1, n_joints)), description="zero"
     )

@@ -35,12 +35,16 @@ CSV_BYTES_PER_VALUE = 12
 
 def available_memory() -> int | None:
     """Memory available to new allocations [bytes] (Linux ``MemAvailable``) or None."""
-    try:
-        with open("/proc/meminfo") as fh:
-            for line in fh:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
+    try:  # one raw read: a text file's line iteration costs a short run's 0.1 ms
+        fd = os.open("/proc/meminfo", os.O_RDONLY)
+        try:
+            text = os.read(fd, 1 << 14)
+        finally:
+            os.close(fd)
+        at = text.find(b"MemAvailable:")
+        if at >= 0:
+            return int(text[at + 13 :].split(None, 1)[0]) * 1024
+    except (OSError, ValueError, IndexError):
         pass
     try:
         return int(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))

@@ -152,10 +152,9 @@ def choose_method(
         return "dop853"
     p = model.kernel_params
     M = _mass_matrix(model, np.asarray(q0, dtype=float))
-    Mf = M[np.ix_(idx, idx)]
     n_f = idx.size
-    stiff = np.array(p.stiffness_diag, dtype=float)
-    damp = np.array(p.damping_diag, dtype=float)
+    stiff = p.stiffness_diag
+    damp = p.damping_diag
     n = model.n_links
     if kp is not None:
         stiff[:n] += np.asarray(kp, dtype=float)
@@ -165,27 +164,29 @@ def choose_method(
     A[:n_f, n_f:] = np.eye(n_f)
     try:
         with np.errstate(all="ignore"):
-            A[n_f:, :n_f] = -np.linalg.solve(Mf, np.diag(stiff[idx]))
-            A[n_f:, n_f:] = -np.linalg.solve(Mf, np.diag(damp[idx]))
+            # K and D are diagonal (MODEL.md §4): M_ff^-1 K_ff scales the columns
+            inv = np.linalg.inv(M[np.ix_(idx, idx)])
+            A[n_f:, :n_f] = -inv * stiff[idx]
+            A[n_f:, n_f:] = -inv * damp[idx]
     except np.linalg.LinAlgError:
         return "dop853"  # a singular mass matrix: the run itself reports the failure
-    if not np.all(np.isfinite(A)):
+    if not np.isfinite(A).all():
         return "dop853"  # a non-finite model: likewise
     lam = np.linalg.eigvals(A)
     w = np.abs(lam)
-    if not np.all(np.isfinite(w)) or w.max() == 0.0:
+    w_max = float(w.max())
+    if not math.isfinite(w_max) or w_max == 0.0:
         return "dop853"
-    top = w >= 0.25 * w.max()
-    decay = -lam.real[top] * float(duration)
-    rigid = bool(np.any(w <= 1e-9 * w.max()))
-    if np.all(decay > 4.0 * math.log(1.0 / rtol)):
+    decay = -lam.real[w >= 0.25 * w_max] * float(duration)
+    rigid = bool((w <= 1e-9 * w_max).any())
+    if (decay > 4.0 * math.log(1.0 / rtol)).all():
         tight = rtol <= _MODAL_DAMPED_RTOL and kp is None and kd is None
         return (
             "modal"
             if tight and not rigid and _damped_flow(model, free, q0)
             else "radau"
         )
-    light = bool(np.all(-lam.real <= 0.01 * w))
+    light = bool((-lam.real <= 0.01 * w).all())
     return "modal" if light and not rigid else "dop853"
 
 
