@@ -178,13 +178,12 @@ def test_damped_flow_has_the_eigenvalues_of_the_linearisation(paper_damped):
     np.testing.assert_allclose(
         sorted(ours, key=key), sorted(lam, key=key), rtol=1e-9, atol=1e-9
     )
-    from flexarm.simulation.modal import _compiled
+    from flexarm.simulation._arm_rhs import run_data
+    from flexarm.simulation.modal import _compiled, modal_data
 
     rhs = _compiled()[0]
-    data = (
-        p, free, np.zeros(1), np.zeros((1, 2)), np.zeros((1, 2)), *basis.arrays(),
-        np.zeros(1),
-    )  # fmt: skip
+    zero = run_data(p, free, np.zeros(1), np.zeros((1, 2)), np.zeros((1, 2)))
+    data = modal_data(zero, basis, 0.0)
     for eps in (1e-4, 1e-6):
         worst = 0.0
         for k in range(2 * nf):

@@ -33,23 +33,47 @@ __all__ = [
     "hold_series",
     "joint_forces",
     "kinetic_energies",
+    "run_data",
 ]
 
 
 def arm_rhs(t, y, seg, data, out):  # pragma: no cover - compiled
     """``dy/dt`` of ``y = [q, qd]`` (2 N,) into ``out``.
 
-    ``data = (params, free, start, value, slope)``: the kernel parameters, the free
-    mask (N,) and the piecewise-linear torque, ``u = value[seg] + (t - start[seg])
-    slope[seg]`` on the ``seg``-th interval between the integrator's stops.
+    ``data = (params, free, start, value, slope, u)``: the kernel parameters, the
+    free mask (N,) and the piecewise-linear torque, ``u = value[seg] + (t -
+    start[seg]) slope[seg]`` on the ``seg``-th interval between the integrator's
+    stops, evaluated into the run's scratch ``u`` (n,) (:func:`run_data`: no
+    allocation per call).
     """
-    params, free, start, value, slope = data
+    params, free, start, value, slope, u = data
     N = y.shape[0] // 2
-    u = value[seg] + (t - start[seg]) * slope[seg]
+    _torque_into(t, seg, start, value, slope, u)
     # the kernel reads the views of y and writes qdd into out's lower half: no copies
     forward_dynamics_into(y[:N], y[N:], u, free, params, out[N:])
     for k in range(N):
         out[k] = y[N + k]
+
+
+def _torque_into(t, seg, start, value, slope, u):  # pragma: no cover - compiled
+    """``u = value[seg] + (t - start[seg]) slope[seg]`` [N m] (n,), in place."""
+    dt = t - start[seg]
+    for i in range(u.shape[0]):
+        u[i] = value[seg, i] + dt * slope[seg, i]
+
+
+def run_data(
+    params: Any,
+    free: np.ndarray,
+    start: np.ndarray,
+    value: np.ndarray,
+    slope: np.ndarray,
+) -> tuple[Any, ...]:
+    """``data`` of :func:`arm_rhs` for one run: ``(params, free, start, value,
+    slope, u)``, the torque's pieces (:meth:`TorqueTable.segments
+    <flexarm.simulation.inputs.TorqueTable.segments>`) and a fresh scratch ``u``
+    (n,), so that runs in threads do not share it."""
+    return (params, free, start, value, slope, np.empty(value.shape[1]))
 
 
 def driven_dynamics(q, qd, u, free, qdd_held, params):  # pragma: no cover - compiled
@@ -127,8 +151,9 @@ def hold_series(q, qd, u, free, thdd, params):  # pragma: no cover - compiled
 def driven_rhs(t, y, seg, data, out):  # pragma: no cover - compiled
     """``dy/dt`` of ``y = [q, qd]`` (2 N,) with held and servoed shafts.
 
-    ``data = (params, free, start, value, slope, servo, kp, kd, ref, gain, state)``:
-    as for :func:`arm_rhs` (the piecewise-linear torque is the feed-forward), then
+    ``data = (params, free, start, value, slope, u, servo, kp, kd, ref, gain,
+    state)``: as for :func:`arm_rhs` (the piecewise-linear torque is the
+    feed-forward), then
     the servoed joints (n,) bool, the gains kp [N m/rad] and kd [N m s/rad] (n,), the
     reference (:class:`~flexarm.simulation._reference.ReferenceData`) and a state
     feedback ``gain`` (n, 2 N), ``state`` (2 N,) (zeros without one). Held joints
@@ -136,7 +161,7 @@ def driven_rhs(t, y, seg, data, out):  # pragma: no cover - compiled
     ``u_i += kp_i (theta_ref_i - theta_i) + kd_i (theta_ref_i_dot - theta_i_dot)``;
     every free joint ``u_i -= sum_j gain_ij (y_j - state_j)``.
     """
-    params, free, start, value, slope, servo, kp, kd, ref, gain, state = data
+    params, free, start, value, slope, u, servo, kp, kd, ref, gain, state = data
     N = y.shape[0] // 2
     n = servo.shape[0]
     q = y[:N].copy()
@@ -145,7 +170,7 @@ def driven_rhs(t, y, seg, data, out):  # pragma: no cover - compiled
     thd = np.empty(n)
     thdd = np.empty(n)
     reference_into(t, ref, th, thd, thdd)
-    u = value[seg] + (t - start[seg]) * slope[seg]
+    _torque_into(t, seg, start, value, slope, u)
     for i in range(n):
         if not free[i]:
             q[i] = th[i]
@@ -240,8 +265,14 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     glb["forward_dynamics_into"] = kernels.forward_dynamics_into
     glb["model_terms"] = kernels.model_terms
     tag = kernels.__name__.rsplit(".", 1)[-1].lstrip("_")  # "entry"
-    for helper in (_driven_terms, _joint_forces):  # compiled into their callers
-        glb[helper.__name__] = numba.njit(nogil=True)(clone(helper, glb, tag))
+    for helper, how in (
+        (_driven_terms, "never"),
+        (_joint_forces, "never"),
+        (_torque_into, "always"),
+    ):  # compiled into their callers (the torque inlined: arm_rhs is hot)
+        glb[helper.__name__] = numba.njit(nogil=True, inline=how)(
+            clone(helper, glb, tag)
+        )
     dyn = jit_cached(clone(driven_dynamics, glb, tag), depends=deps)
     glb["driven_dynamics"] = dyn
     forces = jit_cached(clone(joint_forces, glb, tag), depends=deps)

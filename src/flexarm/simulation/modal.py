@@ -55,9 +55,17 @@ from typing import Any
 import numpy as np
 
 from flexarm._typing import ArrayLike, FloatArray
+from flexarm.simulation import _arm_rhs
+from flexarm.simulation._arm_rhs import _torque_into
 from flexarm.simulation._base import IntegrationResult, SampleGrid
 
-__all__ = ["ModalBasis", "ModalIntegrator", "modal_basis", "modal_integrator"]
+__all__ = [
+    "ModalBasis",
+    "ModalIntegrator",
+    "modal_basis",
+    "modal_data",
+    "modal_integrator",
+]
 
 #: Largest condition number of the eigenvectors of the damped linearisation for
 #: which the damping goes into the flow (:func:`_damped_blocks`): the Table 1 arm
@@ -96,30 +104,22 @@ def _decay(kind, sig, s2, tau, z):  # pragma: no cover - compiled
 def modal_rhs(t, v, seg, data, out):  # pragma: no cover - compiled
     """``dv/dt`` (2 nf,) of the modal variables ``v`` into ``out`` (module docstring).
 
-    ``data = (params, free, start, value, slope, q_ref, idx, P, Q, U, V, kind, sig,
-    s2, a0, base)``: those of the arm's right-hand side (``_arm_rhs.arm_rhs``), then
-    the basis (:class:`ModalBasis`: ``q_f = q_ref_f + P z``, ``qd_f = Q z``,
-    ``z' = U qd_f + V qdd_f``, the blocks of the linear flow) and ``base`` (1,),
-    the start [s] of the current step: ``z = R(t) D(t - base) v``. Undamped modes
-    come in the compact form of :meth:`ModalBasis.arrays`.
+    ``data = (params, free, start, value, slope, u, work, q_ref, idx, P, Q, U, V,
+    kind, sig, s2, a0, base)``: those of the arm's right-hand side
+    (``_arm_rhs.arm_rhs``), the run's scratch arrays ``work = (q, qd, qdd, z, nl,
+    rot)`` ((N,) x 3, (2 nf,) x 3: no allocation per call), then the basis
+    (:class:`ModalBasis`: ``q_f = q_ref_f + P z``, ``qd_f = Q z``, ``z' = U qd_f +
+    V qdd_f``, the blocks of the linear flow) and ``base`` (1,), the start [s] of
+    the current step: ``z = R(t) D(t - base) v``. Undamped modes come in the compact
+    form of :meth:`ModalBasis.arrays`.
     """
-    params, free, start, value, slope = data[:5]
-    q_ref, idx, P, Q, U, V, kind, sig, s2, a0, base = data[5:]
+    params, free, start, value, slope, u, work = data[:7]
+    q_ref, idx, P, Q, U, V, kind, sig, s2, a0, base = data[7:]
+    q, qd, qdd, z, nl, rot = work  # rot: C, S of each block's rotation at t
     N = q_ref.shape[0]
     nf = idx.shape[0]
     nz = 2 * nf
-    n_u = value.shape[1]
-    ws = np.empty(3 * N + n_u + 3 * nz)
-    q = ws[:N]
-    qd = ws[N : 2 * N]
-    qdd = ws[2 * N : 3 * N]
-    u = ws[3 * N : 3 * N + n_u]
-    z = ws[3 * N + n_u : 3 * N + n_u + nz]
-    nl = ws[3 * N + n_u + nz : 3 * N + n_u + 2 * nz]
-    rot = ws[3 * N + n_u + 2 * nz :]  # C, S of each block's rotation at t
-    dt = t - start[seg]
-    for i in range(n_u):
-        u[i] = value[seg, i] + dt * slope[seg, i]
+    _torque_into(t, seg, start, value, slope, u)
     compact = P.shape[1] == nf  # the undamped modes: z = (eta_j, eta_j'), no decay
     for i in range(nz):
         z[i] = v[i]
@@ -217,7 +217,7 @@ def _compiled() -> tuple[Any, tuple[Any, ...], tuple[str, ...]]:
     from flexarm.dynamics import _entry
     from flexarm.simulation._jit import _fingerprint, clone
 
-    deps = tuple(dict.fromkeys((*_entry.SOURCES, __file__)))
+    deps = tuple(dict.fromkeys((*_entry.SOURCES, _arm_rhs.__file__, __file__)))
     glb = dict(globals())
     glb["forward_dynamics_into"] = _entry.forward_dynamics_into
 
@@ -228,6 +228,7 @@ def _compiled() -> tuple[Any, tuple[Any, ...], tuple[str, ...]]:
 
     jit(_rotation)
     jit(_decay)
+    jit(_torque_into)
     # inlined into the integrator's stages: the packed parameters are unpacked
     # once per step routine, not taken and released per evaluation
     rhs = jit(modal_rhs)
@@ -529,9 +530,6 @@ class ModalIntegrator:
         n = params.lengths.shape[0] if self._n_links is None else self._n_links
         basis = modal_basis(params, free, y[: y.size // 2], n, damped=self._damped)
         v0 = basis.to_modal(t0, y)
-        # the frame of the first step starts at t0 (a fresh array per run: the
-        # hooks move it, and runs may share the integrator in threads)
-        extra = (*basis.arrays(), np.array([t0]))
 
         def physical(t: FloatArray, v: FloatArray) -> FloatArray:
             samples = basis.to_state(t, v)
@@ -542,12 +540,23 @@ class ModalIntegrator:
         if consumer is not None:
             kwargs["on_block"] = lambda t, v: consumer(t, physical(t, v))
         te = t_eval if isinstance(t_eval, SampleGrid) else np.asarray(t_eval, float)
-        res = self._inner.run(te, v0, data=(*tuple(data), *extra), **kwargs)
+        res = self._inner.run(te, v0, data=modal_data(data, basis, t0), **kwargs)
         return dataclasses.replace(
             res,
             y=physical(res.t, res.y),
             y_reached=basis.to_state(res.t_reached, res.y_reached)[0],
         )
+
+
+def modal_data(data: tuple[Any, ...], basis: ModalBasis, t0: float) -> tuple[Any, ...]:
+    """``data`` of :func:`modal_rhs` for one run from the arm's (``(params, free,
+    start, value, slope, u)``, :func:`flexarm.simulation._arm_rhs.run_data`): its
+    scratch ``work`` arrays, the ``basis`` (:meth:`ModalBasis.arrays`) and the frame
+    of the first step, which starts at ``t0`` [s] (fresh arrays per run: the hooks
+    move the frame, and runs may share the integrator in threads)."""
+    N, nz = basis.q_ref.size, 2 * basis.idx.size
+    work = (np.empty(N), np.empty(N), np.empty(N), *np.empty((3, nz)))
+    return (*tuple(data), work, *basis.arrays(), np.array([float(t0)]))
 
 
 def modal_integrator() -> ModalIntegrator:

@@ -619,8 +619,12 @@ def _run(
     u_in = plan.torque
     drive = plan.drive
     if isinstance(u_in, TorqueTable):
+        from flexarm.simulation._arm_rhs import run_data
+
         stops, start, value, slope = u_in.segments(0.0, T)
-        data: tuple[Any, ...] = (model.kernel_params, plan.free, start, value, slope)
+        data: tuple[Any, ...] = run_data(
+            model.kernel_params, plan.free, start, value, slope
+        )
         if drive.driven:
             kp, kd = drive.gains()
             gain, state = drive.feedback_terms(model.n_q)
