@@ -265,14 +265,12 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     glb["forward_dynamics_into"] = kernels.forward_dynamics_into
     glb["model_terms"] = kernels.model_terms
     tag = kernels.__name__.rsplit(".", 1)[-1].lstrip("_")  # "entry"
-    for helper, how in (
-        (_driven_terms, "never"),
-        (_joint_forces, "never"),
-        (_torque_into, "always"),
-    ):  # compiled into their callers (the torque inlined: arm_rhs is hot)
-        glb[helper.__name__] = numba.njit(nogil=True, inline=how)(
-            clone(helper, glb, tag)
-        )
+    # compiled into their callers; the torque inlined (arm_rhs is hot)
+    glb["_torque_into"] = numba.njit(nogil=True, inline="always")(
+        clone(_torque_into, glb, tag)
+    )
+    for helper in (_driven_terms, _joint_forces):
+        glb[helper.__name__] = numba.njit(nogil=True)(clone(helper, glb, tag))
     dyn = jit_cached(clone(driven_dynamics, glb, tag), depends=deps)
     glb["driven_dynamics"] = dyn
     forces = jit_cached(clone(joint_forces, glb, tag), depends=deps)
