@@ -34,10 +34,13 @@ from flexarm.dynamics._kernels import (
     _G,
     _H,
     ROWS,
+    STACK_TABLE,
     _assemble,
+    _borrow,
     _forces_rows,
     _mirror,
     _solve_rows,
+    _work_table,
 )
 
 __all__ = [
@@ -156,12 +159,21 @@ def forward_dynamics_into(q, qd, u, free, params, out):
     (held shafts are skipped), the free block is factorised in place, and ``q``,
     ``qd``, ``out`` may be views (slices of the integrator's state): no copies, no
     index arrays, no array views. The lean kernel of the integrators; a plain call
-    (inlining it gains nothing: numba keeps the reference counts of its arguments
-    either way, MODEL.md §4 for the equations).
+    (MODEL.md §4 for the equations). The work table is on the stack (up to
+    ``_kernels.STACK_TABLE`` entries) and the kernels get the arrays without
+    reference counts (:func:`~flexarm.dynamics._kernels._borrow`: this call holds
+    them): no allocation and no atomic reference-count calls in the kernels.
     """
-    idx = params.ints
-    rv = params.real
-    T = np.zeros((q.shape[0] + ROWS, q.shape[0]))
-    _assemble(q, qd, idx, rv, T, free, True)
-    _forces_rows(q, qd, u, idx, rv, T)
-    _solve_rows(T, free, out)
+    N = q.shape[0]
+    idx = _borrow(params.ints)
+    rv = _borrow(params.real)
+    qb = _borrow(q)
+    qdb = _borrow(qd)
+    fb = _borrow(free)
+    if (N + ROWS) * N <= STACK_TABLE:
+        T = _work_table(N + ROWS, N)
+    else:
+        T = np.zeros((N + ROWS, N))
+    _assemble(qb, qdb, idx, rv, T, fb, True)
+    _forces_rows(qb, qdb, _borrow(u), idx, rv, T)
+    _solve_rows(T, fb, _borrow(out))

@@ -51,6 +51,9 @@ from typing import Any, NamedTuple
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba.core import cgutils, types
+from numba.extending import intrinsic, overload
 
 from flexarm._typing import FloatArray
 from flexarm.modal.shapes import LinkModes
@@ -355,6 +358,124 @@ def pack_params(
     head[_DVAL] = len(real) + nnz_k
     index = np.array([*head, *records, *coo], dtype=np.int64)
     return KernelParams(ints=index, real=np.array([*real, *vals], dtype=float))
+
+
+# ------------------------------------------------- the lean kernel's memory
+# At 2 links x 2 modes a model evaluation is ~1000 operations: allocating the work
+# table (malloc, free) and numba's reference counts of the arrays passed to the
+# kernels (an atomic call per array per call and return) cost a quarter of it.
+#: Largest work table [float64 entries] :func:`_work_table` puts on the stack
+#: (256 KB: ``N`` up to ~170 coordinates); larger ones are allocated.
+STACK_TABLE = 32768
+
+
+def _work_table(rows: int, cols: int) -> FloatArray:
+    """A zeroed float64 table (rows, cols); compiled: on the caller's stack.
+
+    In compiled code the table lives in the stack frame of the function that calls
+    this (inlined at numba IR level, so the frame is the caller's, never a callee's
+    that returned) and has no reference count; it must not outlive that call, and
+    the call must not sit in a loop (the stack would grow by one table per
+    iteration). Callers keep ``rows * cols <= STACK_TABLE``. As Python: ``np.zeros``.
+    """
+    return np.zeros((rows, cols))
+
+
+def _borrow(a: np.ndarray) -> np.ndarray:
+    """``a`` itself; compiled: the same array without its reference count.
+
+    Passing the result to a compiled kernel costs no atomic reference-count calls.
+    Only for an array that stays alive for the whole use (an argument of the
+    calling function, or an array held by one): numba may release ``a`` itself
+    after its last use.
+    """
+    return a
+
+
+@intrinsic
+def _stack_zeros(typingctx, rows, cols):  # pragma: no cover - compiled
+    table = types.Array(types.float64, 2, "C")
+
+    def codegen(context, builder, sig, args):
+        r, c = args
+        n = builder.mul(r, c)
+        data = builder.alloca(context.get_value_type(types.float64), size=n)
+        data.align = 64
+        cgutils.memset(builder, data, builder.mul(n, ir.Constant(n.type, 8)), 0)
+        out = context.make_array(table)(context, builder)
+        item = context.get_constant(types.intp, 8)
+        context.populate_array(
+            out,
+            data=data,
+            shape=[r, c],
+            strides=[builder.mul(c, item), item],
+            itemsize=item,
+            meminfo=None,
+        )
+        return out._getvalue()
+
+    return table(types.intp, types.intp), codegen
+
+
+@intrinsic
+def _no_refcount(typingctx, a):  # pragma: no cover - compiled
+    def codegen(context, builder, sig, args):
+        out = context.make_array(sig.args[0])(context, builder, value=args[0])
+        out.meminfo = cgutils.get_null_value(out.meminfo.type)
+        return out._getvalue()
+
+    return a(a), codegen
+
+
+@overload(_work_table, inline="always")
+def _ol_work_table(rows, cols):  # pragma: no cover - compiled
+    return lambda rows, cols: _stack_zeros(rows, cols)
+
+
+@overload(_borrow, inline="always")
+def _ol_borrow(a):  # pragma: no cover - compiled
+    return lambda a: _no_refcount(a)
+
+
+def _block(T: FloatArray, o: int) -> FloatArray:
+    """``T[o:, o:]``: ``A[i, j]`` is ``T[o + i, o + j]``; compiled: a view, no counts.
+
+    Compiled, the view is C-ordered with ``T``'s row length (its shape is
+    ``(rows - o, cols)``: only ``j < cols - o`` are ``T``'s entries) and has no
+    reference count (``T`` must outlive it): indexing it costs what indexing ``T``
+    does, where a NumPy-style slice would be a strided ``A``-layout view.
+    """
+    return T[o:, o:]
+
+
+@intrinsic
+def _block_view(typingctx, T, o):  # pragma: no cover - compiled
+    table = types.Array(types.float64, 2, "C")
+
+    def codegen(context, builder, sig, args):
+        t = context.make_array(sig.args[0])(context, builder, value=args[0])
+        r, c = cgutils.unpack_tuple(builder, t.shape, 2)
+        first = args[1]
+        data = builder.gep(t.data, [builder.add(builder.mul(first, c), first)])
+        out = context.make_array(table)(context, builder)
+        item = context.get_constant(types.intp, 8)
+        context.populate_array(
+            out,
+            data=data,
+            shape=[builder.sub(r, first), c],
+            strides=[builder.mul(c, item), item],
+            itemsize=item,
+            meminfo=None,
+        )
+        return out._getvalue()
+
+    return table(T, types.intp), codegen
+
+
+@overload(_block, inline="always")
+def _ol_block(T, o):  # pragma: no cover - compiled
+    return lambda T, o: _block_view(T, o)
+
 
 
 @numba.njit(cache=True, inline="always")
@@ -729,26 +850,34 @@ def _solve_rows(T, free, out):
     side ``b`` its row ``N + _B`` (:func:`_assemble`, :func:`_forces_rows`). Held
     coordinates (``free[k]`` False) are constraints: their rows and columns leave
     the system. Only the lower triangle of the free rows and columns of ``M`` is
-    read. They are gathered in place into the leading ``nf x nf`` block and
-    factorised there, ``M_ff = L L^T`` (Cholesky by dot products along rows, two
-    rows at a time, the reciprocal of ``L_jj`` kept on the diagonal); ``T`` is
-    overwritten, nothing is allocated. All NaN if ``M_ff`` is not positive definite.
+    read. When the free coordinates are a tail ``[k0, N)`` of ``q`` (all free, or
+    every shaft held: the joint angles come first) their block is factorised where
+    it is; otherwise they are gathered in place into the leading ``nf x nf`` block.
+    ``M_ff = L L^T`` (Cholesky by dot products along rows, two rows at a time, the
+    reciprocal of ``L_jj`` kept on the diagonal); ``T`` is overwritten, nothing is
+    allocated. All NaN if ``M_ff`` is not positive definite.
     """
     N = T.shape[1]
     br = N + _B
-    nf = 0
-    for k in range(N):
+    k0 = N  # the free tail [k0, N)
+    while k0 > 0 and free[k0 - 1]:
+        k0 -= 1
+    nf = N - k0
+    for k in range(k0):
         if free[k]:
-            T[br, nf] = T[br, k]
             nf += 1
-    if nf < N:
+    o = k0  # M_ff is the block [o, o + nf) of T
+    if nf > N - k0:
+        o = 0
+        s = 0
+        for k in range(N):
+            if free[k]:
+                T[br, s] = T[br, k]
+                s += 1
         # entry (r, c), c <= r, goes to (s, t) with s <= r, t <= c: earlier in the
         # row-major order, and sources are read in that order, so none is
         # overwritten before it is read. The free tail [k0, N) (the modal
         # coordinates of held shafts) is copied without tests.
-        k0 = N
-        while k0 > 0 and free[k0 - 1]:
-            k0 -= 1
         s = 0
         for r in range(N):
             if free[r]:
@@ -760,49 +889,51 @@ def _solve_rows(T, free, out):
                 for c in range(r + 1 - min(r + 1, k0)):
                     T[s, t + c] = T[r, k0 + c]
                 s += 1
+    A = _block(T, o)  # A[i, j] = T[o + i, o + j]
+    ba = br - o
     # one exit (no early return): numba then keeps no references to the arguments
     pd = True
     for j in range(nf):
-        d = T[j, j]
+        d = A[j, j]
         for k in range(j):
-            d -= T[j, k] * T[j, k]
+            d -= A[j, k] * A[j, k]
         if not d > 0.0:
             pd = False
             break
         inv = 1.0 / np.sqrt(d)
-        T[j, j] = inv
+        A[j, j] = inv
         i = j + 1
         while i + 1 < nf:  # two rows at once: independent dot products
-            v0 = T[i, j]
-            v1 = T[i + 1, j]
+            v0 = A[i, j]
+            v1 = A[i + 1, j]
             for k in range(j):
-                v0 -= T[i, k] * T[j, k]
-                v1 -= T[i + 1, k] * T[j, k]
-            T[i, j] = v0 * inv
-            T[i + 1, j] = v1 * inv
+                v0 -= A[i, k] * A[j, k]
+                v1 -= A[i + 1, k] * A[j, k]
+            A[i, j] = v0 * inv
+            A[i + 1, j] = v1 * inv
             i += 2
         if i < nf:
-            v = T[i, j]
+            v = A[i, j]
             for k in range(j):
-                v -= T[i, k] * T[j, k]
-            T[i, j] = v * inv
+                v -= A[i, k] * A[j, k]
+            A[i, j] = v * inv
     if pd:
         for i in range(nf):  # L y = b
-            v = T[br, i]
+            v = A[ba, i]
             for k in range(i):
-                v -= T[i, k] * T[br, k]
-            T[br, i] = v * T[i, i]
+                v -= A[i, k] * A[ba, k]
+            A[ba, i] = v * A[i, i]
         for i in range(nf - 1, -1, -1):  # L^T x = y, by columns of L^T (rows of L)
-            x = T[br, i] * T[i, i]
-            T[br, i] = x
+            x = A[ba, i] * A[i, i]
+            A[ba, i] = x
             for k in range(i):
-                T[br, k] -= T[i, k] * x
+                A[ba, k] -= A[i, k] * x
     s = nf - 1
     for k in range(N - 1, -1, -1):
         if not pd:
             out[k] = np.nan
         elif free[k]:
-            out[k] = T[br, s]
+            out[k] = A[ba, s]
             s -= 1
         else:
             out[k] = 0.0
