@@ -477,7 +477,6 @@ def _ol_block(T, o):  # pragma: no cover - compiled
     return lambda T, o: _block_view(T, o)
 
 
-
 @numba.njit(cache=True, inline="always")
 def _modal_sum(rv, start, x, off, m):
     """``sum_j rv[start + j] x[off + j]`` over a link's ``m`` modes (``y_i(l_i)``)."""
