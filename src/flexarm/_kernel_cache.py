@@ -194,6 +194,8 @@ def _configure_numba() -> None:
         _prune_daily(root)
     _install_index(caching, root)
     _install_lean_load(caching)
+    _install_lean_env()
+    _install_typeof_array()
     _install_lazy_bitcode()
     _install_blas_check(CPUContext)
 
@@ -299,21 +301,159 @@ def _install_lean_load(caching: Any) -> None:
     if original is None or getattr(original, "_flexarm", False):  # pragma: no cover
         return
     try:
+        from numba.core import entrypoints
+        from numba.core.dispatcher import Dispatcher
         from numba.core.runtime import rtsys
     except ImportError:  # pragma: no cover - another numba
         return
+    init_hook: Any = getattr(Dispatcher, "_compilation_chain_init_hook", None)
+    init_all: Any = getattr(entrypoints, "init_all", None)
+
+    lean_runtime = _install_lazy_runtime(rtsys)
 
     def load_overload(self: Any, sig: Any, target_context: Any) -> Any:
-        rtsys.initialize(target_context)  # what the machine code calls into
+        # what the machine code calls into
+        (lean_runtime or rtsys.initialize)(target_context)
         token = _LAZY.set(bool(getattr(self._cache_file, "_ours", False)))
         try:
             with self._guard_against_spurious_io_errors():
-                return self._load_overload(sig, target_context)
+                loaded = self._load_overload(sig, target_context)
         finally:
             _LAZY.reset(token)
+        if loaded is None and init_all is not None:
+            init_all()  # a compile follows: numba's extensions first, as numba does
+        return loaded
 
     load_overload._flexarm = True  # type: ignore[attr-defined]
     cache.load_overload = load_overload
+    if init_hook is None or init_all is None:  # pragma: no cover - another numba
+        return
+
+    def _compilation_chain_init_hook(self: Any) -> None:
+        # a cached dispatcher's extensions wait for a cache miss (load_overload)
+        if not isinstance(getattr(self, "_cache", None), cache):
+            init_hook(self)
+
+    Dispatcher._compilation_chain_init_hook = _compilation_chain_init_hook  # type: ignore[attr-defined]
+
+
+def _install_lean_env() -> None:
+    """Environments of numba's own functions rebuilt without importing their modules
+    (module docstring)."""
+    try:
+        from numba.core import environment
+    except ImportError:  # pragma: no cover - another numba
+        return
+    original: Any = getattr(environment, "_rebuild_env", None)
+    env_cls: Any = getattr(environment, "Environment", None)
+    if original is None or env_cls is None or getattr(original, "_flexarm", False):
+        return  # pragma: no cover
+
+    def _rebuild_env(modname: str, consts: Any, env_name: str) -> Any:
+        if (
+            _LAZY.get()
+            and not consts
+            and modname.startswith("numba.")
+            and modname not in sys.modules
+            and environment.lookup_environment(env_name) is None
+        ):
+            # nopython code never reads its environment's globals (only object
+            # mode does, numba/core/pylowering.py): the module's name stands in
+            env = env_cls({"__name__": modname})
+            env.env_name = env_name
+            env_cls._memo[env_name] = env
+            return env
+        return original(modname, consts, env_name)
+
+    _rebuild_env._flexarm = True  # type: ignore[attr-defined]
+    # pickled by name, as numba's own (an Environment's __reduce__ names it): a
+    # saved entry loads in any process, with or without flexarm
+    _rebuild_env.__module__ = environment.__name__
+    _rebuild_env.__qualname__ = original.__qualname__
+    environment._rebuild_env = _rebuild_env
+
+
+def _install_typeof_array() -> None:
+    """numba's type of a NumPy array without importing ``numpy.ma`` (module
+    docstring)."""
+    import numpy as np
+
+    try:
+        from numba.core.typing import typeof as nb_typeof
+        from numba.np import numpy_support
+    except ImportError:  # pragma: no cover - another numba
+        return
+    registry: Any = getattr(nb_typeof, "typeof_impl", None)
+    if registry is None:  # pragma: no cover
+        return
+    original = registry.dispatch(np.ndarray)
+    if getattr(original, "_flexarm", False):  # pragma: no cover
+        return
+
+    def _typeof_ndarray(val: Any, c: Any) -> Any:
+        if type(val) is not np.ndarray:  # a subclass: maybe numpy.ma's
+            return original(val, c)
+        # a plain ndarray is no MaskedArray: numba's own steps after that check
+        try:
+            dtype = numpy_support.from_dtype(val.dtype)
+        except nb_typeof.errors.NumbaNotImplementedError:  # numba's own message
+            return original(val, c)
+        layout = numpy_support.map_layout(val)
+        return nb_typeof.types.Array(
+            dtype, val.ndim, layout, readonly=not val.flags.writeable
+        )
+
+    _typeof_ndarray._flexarm = True  # type: ignore[attr-defined]
+    registry.register(np.ndarray)(_typeof_ndarray)
+
+
+def _install_lazy_runtime(rtsys: Any) -> Any:
+    """An initialisation of numba's runtime for a cache load: the C helpers' symbols
+    now, the runtime's own compiled library (numba compiles it at every start) only
+    when a compile links it or a symbol lookup needs it (module docstring).
+
+    Returns the initialiser ``init(target_context)``, or None for another numba.
+    """
+    try:
+        from llvmlite import binding as ll
+        from numba.core import config
+        from numba.core.compiler_lock import global_compiler_lock
+        from numba.core.runtime import _nrt_python, nrtdynmod  # type: ignore[attr-defined]
+    except ImportError:  # pragma: no cover - another numba
+        return None
+    runtime_cls = type(rtsys)
+    library: Any = getattr(runtime_cls, "library", None)
+    compile_nrt: Any = getattr(nrtdynmod, "compile_nrt_functions", None)
+    helpers = getattr(_nrt_python, "c_helpers", None)
+    if not isinstance(library, property) or compile_nrt is None or helpers is None:
+        return None  # pragma: no cover
+    getter: Any = library.fget
+    if getattr(getter, "_flexarm", False):  # pragma: no cover - installed
+        return getattr(runtime_cls, "_flexarm_init", None)
+
+    def lazy_library(self: Any) -> Any:
+        context = self.__dict__.pop("_flexarm_context", None)
+        if context is not None:  # initialised for a load: compile it now
+            with global_compiler_lock:
+                self._library = compile_nrt(context)
+        return getter(self)
+
+    def init(target_context: Any) -> None:
+        if rtsys._init:
+            return
+        with global_compiler_lock:  # numba's initialize() without the compile
+            if getattr(config, "NRT_STATS", False):
+                _nrt_python.memsys_enable_stats()
+            for py_name, address in helpers.items():
+                ll.add_symbol(py_name if py_name.startswith("_") else "NRT_" + py_name,
+                              address)  # fmt: skip
+            rtsys._flexarm_context = target_context
+            rtsys._init = True
+
+    lazy_library._flexarm = True  # type: ignore[attr-defined]
+    runtime_cls.library = property(lazy_library, doc=library.__doc__)
+    runtime_cls._flexarm_init = staticmethod(init)
+    return init
 
 
 #: True while a function of flexarm's cache loads (its bitcode may wait).
