@@ -39,6 +39,20 @@ The compiled-kernel cache (issue 11, instant start). :func:`install_cache`, call
   every load: about half the load. Loaded from flexarm's cache, the bitcode is
   parsed only if something needs it: a compile that links the function, or a symbol
   lookup the function's own entry points (registered at the load) do not answer.
+* **A cache load without numba's other start-up work** (each measured on a warm
+  ``flexarm simulate``, which loads two or three kernels): numba scans every
+  installed package's entry points for its extensions (``importlib.metadata``,
+  60-110 ms) before any compile *or load*; a flexarm kernel with a disk cache
+  waits for a cache miss to do it, as the compile that follows needs it. numba
+  compiles its runtime's own LLVM library (50-100 ms) at the first load; here the
+  load registers the runtime's C functions only, and the library compiles when a
+  compile links it (``rtsys.library``). Rebuilding a cached function's
+  environments imports the modules of numba's own functions it contains
+  (``numba.np.arrayobj``, ``numba.np.npyimpl``: 80-150 ms); nopython code never
+  reads an environment's globals (only object mode does), so those of numba's
+  modules not yet imported get the module's name alone. numba's type of an array
+  argument asks ``np.ma`` (importing ``numpy.ma``, 20-60 ms) whether it is a masked
+  array; a plain ``ndarray`` is typed without asking.
 * **No SciPy for cached code.** numba's first compile or cache load imports its
   ``np.linalg`` support, which imports ``scipy.linalg`` (0.3–1.3 s) only to check
   that BLAS is there. flexarm's kernels call no BLAS; the check is made without the
