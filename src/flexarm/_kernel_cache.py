@@ -69,7 +69,6 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import functools
-import importlib.abc
 import importlib.util
 import os
 import sys
@@ -608,8 +607,9 @@ def _install_blas_check(cpu_context: type) -> None:
     cpu_context.load_additional_registries = load_additional_registries  # type: ignore[attr-defined]
 
 
-class _AfterNumba(importlib.abc.Loader):
-    """numba's loader, then :func:`_configure_numba`."""
+class _AfterNumba:
+    """numba's loader, then :func:`_configure_numba` (an import loader by its
+    methods: ``importlib.abc``'s import would cost every command ~1 ms)."""
 
     def __init__(self, loader: Any) -> None:
         self._loader = loader
@@ -625,8 +625,9 @@ class _AfterNumba(importlib.abc.Loader):
         return getattr(self._loader, name)
 
 
-class _NumbaFinder(importlib.abc.MetaPathFinder):
-    """Finds numba as the other finders do, with :class:`_AfterNumba` as loader."""
+class _NumbaFinder:
+    """Finds numba as the other finders do, with :class:`_AfterNumba` as loader (a
+    meta path finder by its ``find_spec``)."""
 
     def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
         if fullname != "numba":

@@ -325,7 +325,7 @@ def add_basis(
 ) -> None:
     """``--basis paper|hub|pinned|shaft|auto`` (default paper): the link mode basis
     (:func:`flexarm.dynamics.assemble.assemble_model`)."""
-    from flexarm.modal.moment_free import MODEL_BASES
+    from flexarm.modal._args import MODEL_BASES
 
     parser.add_argument(
         "--basis", choices=(*MODEL_BASES, "auto"), default="paper", help=help
@@ -373,9 +373,9 @@ def model_basis(
     ``time_domain`` for the commands that integrate); the drive is what a drive
     basis is built for.
     """
-    from flexarm.modal.moment_free import auto_basis
-
     if basis == "auto":
+        from flexarm.modal.moment_free import auto_basis
+
         basis = auto_basis(shafts, arm, time_domain=time_domain)
     return basis, shafts
 

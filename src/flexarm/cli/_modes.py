@@ -204,12 +204,13 @@ def run(args: argparse.Namespace) -> int:
 
     from flexarm._jit import interpreted
     from flexarm.modal.analysis import modal_analysis
-    from flexarm.modal.moment_free import drive_modal_analysis
 
     # one arm's link modes take milliseconds as Python: no numba start-up for them
     # (issue 11, instant start); the compiled kernels agree to rounding
     with interpreted():
         if basis in ("pinned", "shaft"):  # built for the drive (docs/modal.md §9)
+            from flexarm.modal.moment_free import drive_modal_analysis
+
             link_modes = drive_modal_analysis(
                 arm, basis=basis, shafts=drive, theta_ref=theta, coupling=coupling
             )

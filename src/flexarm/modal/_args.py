@@ -23,9 +23,26 @@ import numpy as np
 from flexarm._validate import mode_count
 from flexarm.exceptions import ParameterError
 
-__all__ = ["DOC", "check_n_modes", "forwards", "legacy_order", "shared_doc"]
+__all__ = [
+    "DOC",
+    "DRIVES",
+    "MODEL_BASES",
+    "check_n_modes",
+    "forwards",
+    "legacy_order",
+    "shared_doc",
+]
 
 _F = TypeVar("_F", bound=Callable[..., Any])
+
+#: The drives (MODEL.md §5, §7); :mod:`flexarm.modal.moment_free` builds a basis
+#: for each (here, so that a command's parser names them without importing it).
+DRIVES = ("free", "held", "servo")
+
+#: The mode bases of :func:`flexarm.dynamics.assemble.assemble_model`: MODEL.md §2's
+#: (the default), the hub basis (docs/modal.md §8) and the two drive bases of
+#: :mod:`flexarm.modal.moment_free`.
+MODEL_BASES = ("paper", "hub", "pinned", "shaft")
 
 
 def check_n_modes(value: object, name: str = "n_modes") -> int:

@@ -49,6 +49,7 @@ from flexarm.description.joint import Joint
 from flexarm.description.link import FlexibleLink
 from flexarm.description.tip_load import TipLoad
 from flexarm.exceptions import ParameterError
+from flexarm.modal._args import DRIVES, MODEL_BASES
 from flexarm.modal.shapes import LinkModes
 
 __all__ = [
@@ -64,12 +65,6 @@ __all__ = [
     "has_relative_rotation",
 ]
 
-#: The drives (MODEL.md §5, §7).
-DRIVES = ("free", "held", "servo")
-
-#: The mode bases of :func:`flexarm.dynamics.assemble.assemble_model`: MODEL.md §2's
-#: (the default), the hub basis (docs/modal.md §8) and the two drive bases here.
-MODEL_BASES = ("paper", "hub", "pinned", "shaft")
 
 #: ``basis="auto"``: per drive, the basis that converges fastest (auto_basis).
 _AUTO = {"held": "hub", "free": "pinned", "servo": "shaft"}
