@@ -244,7 +244,10 @@ def fill_reached(out, t_eval, i_next, i_end, t, y):  # pragma: no cover - compil
     Returns the index of the next unfilled sample.
     """
     while i_next < i_end and t_eval[i_next] <= t:
-        out[i_next, :] = y
+        # element by element: a row assignment compiles numba's shape-mismatch
+        # message (unicode formatting, ~7 s of the first run; out has y's length)
+        for k in range(out.shape[1]):
+            out[i_next, k] = y[k]
         i_next += 1
     return i_next
 
