@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from flexarm._lazy import lazy_attributes
 from flexarm.simulation._drives import StateFeedback
-from flexarm.simulation.batch import SimulationCase, simulate_many
 from flexarm.simulation.inputs import (
     TorqueFunction,
     TorqueTable,
@@ -61,3 +61,10 @@ __all__ = [
     "step_torque",
     "zero_torque",
 ]
+
+# batches (threads, concurrent.futures) on first use: a single run's start-up
+# does not pay for them (issue 11, instant start)
+_LAZY = {
+    name: "flexarm.simulation.batch" for name in ("SimulationCase", "simulate_many")
+}
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY)
