@@ -319,14 +319,17 @@ def _predict_factor(h_abs, h_old, err, err_old):  # pragma: no cover - compiled
 def _radau_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state, J):
     """Evaluate ``f`` and the Jacobian at the start; choose the first step."""
     n = y.shape[0]
-    _rhs(t0, y, 0, data, f)
+    # segment 0 as an int64, not the literal 0: numba would compile the model kernel
+    # a second time for Literal[int](0) (~7 s of the first run)
+    seg = np.int64(0)
+    _rhs(t0, y, seg, data, f)
     if first_step > 0.0:
         h = min(first_step, h_max)
         nfev = 1
     else:
-        h = _initial_step(t0, y, f, t_bound, rtol, atol, h_max, 0, data, 3)
+        h = _initial_step(t0, y, f, t_bound, rtol, atol, h_max, seg, data, 3)
         nfev = 2
-    _fd_jacobian(t0, y, f, 0, data, J, np.empty(n), np.empty(n))
+    _fd_jacobian(t0, y, f, seg, data, J, np.empty(n), np.empty(n))
     for k in range(_N_STATE):
         state[k] = 0.0
     state[0] = t0
