@@ -227,26 +227,43 @@ def _install_locator(caching: Any, directory: Path) -> None:
         def __init__(self, py_func: Any, py_file: str) -> None:
             self._py_file = py_file
             self._lineno = py_func.__code__.co_firstlineno
-            path = Path(py_file).resolve()
-            sub = path.parent.relative_to(_PACKAGE)
-            # one directory per content of the source file: checkouts with other
-            # contents of a file keep their own entries (no index overwritten back
-            # and forth), checkouts with the same content share them
-            here = f"{path.stem}-{_content_hash(str(path))}"
-            self._cache_path = str(directory.joinpath(*sub.parts, here))
+            self._cache_path = str(_entry_dir(py_file))
 
         def get_cache_path(self) -> str:
             return self._cache_path
 
+        def ensure_cache_path(self) -> None:
+            # numba's check (the directory made, a temporary file written) once per
+            # directory, not once per function: a command builds some 50 functions
+            if self._cache_path not in _WRITABLE:
+                super().ensure_cache_path()
+                _WRITABLE.add(self._cache_path)
+
         @classmethod
         def from_function(cls, py_func: Any, py_file: str) -> Any:
-            try:
-                Path(py_file).resolve().relative_to(_PACKAGE)
-            except (ValueError, OSError):
+            if _entry_dir(py_file) is None:
                 return None  # not flexarm's: numba's own locators
             return super().from_function(py_func, py_file)
 
+    @functools.cache
+    def _entry_dir(py_file: str) -> Path | None:
+        """The cache directory of the functions of ``py_file``, None if not
+        flexarm's (once per file: resolving a path costs a system call a part)."""
+        try:
+            path = Path(py_file).resolve()
+            sub = path.parent.relative_to(_PACKAGE)
+        except (ValueError, OSError):
+            return None
+        # one directory per content of the source file: checkouts with other
+        # contents of a file keep their own entries (no index overwritten back
+        # and forth), checkouts with the same content share them
+        return directory.joinpath(*sub.parts, f"{path.stem}-{_content_hash(str(path))}")
+
     impl._locator_classes.insert(0, FlexarmCacheLocator)
+
+
+#: The cache directories checked writable in this process.
+_WRITABLE: set[str] = set()
 
 
 @functools.cache
@@ -636,7 +653,7 @@ class _NumbaFinder:
             sys.meta_path.remove(self)
         spec = importlib.util.find_spec("numba")
         if spec is not None and spec.loader is not None:
-            spec.loader = _AfterNumba(spec.loader)
+            spec.loader = _AfterNumba(spec.loader)  # type: ignore[assignment]
         return spec
 
 
