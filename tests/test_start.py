@@ -279,3 +279,41 @@ def test_choose_method_mass_matrix_is_the_models() -> None:
         got = _mass_matrix(model, q)
         assert np.allclose(got, want, rtol=0.0, atol=1e-14 * np.abs(want).max())
         assert np.array_equal(got, got.T)
+
+
+def test_a_cache_load_skips_numbas_other_start_up_and_a_compile_still_works(
+    tmp_path: Path,
+) -> None:
+    """A load from flexarm's cache imports neither ``numpy.ma`` nor the modules of
+    numba's own functions in the library, scans no entry points and compiles no
+    runtime library (flexarm._kernel_cache); a compile afterwards (a user's function
+    allocating an array, which links the runtime) and numba's refusal of a masked
+    array work as in plain numba.
+
+    References: Sylvester's law of inertia (the negative eigenvalues of a diagonal
+    matrix are its negative entries); ``zeros(3) + (0 + 1 + 2)`` is ``[3, 3, 3]``.
+    """
+    code = (
+        "import sys, numpy as np, numba\n"
+        "from numba.core import entrypoints\n"
+        "from numba.core.runtime import rtsys\n"
+        "from flexarm.modal.count import _negative_pivots as k\n"
+        "n = k(np.diag([2.0, -1.0, -3.0]), 3, 0)\n"
+        "lean = [m in sys.modules for m in ('numpy.ma', 'numba.np.arrayobj')]\n"
+        "lean += [entrypoints._already_initialized,\n"
+        "         rtsys.__dict__.get('_library') is not None]\n"
+        "f = numba.njit(lambda a: np.zeros(3) + a.sum())\n"
+        "z = f(np.arange(3.0)).tolist()\n"
+        "try:\n"
+        "    numba.typeof(np.ma.masked_array([1.0]))\n"
+        "    masked = 'typed'\n"
+        "except numba.core.errors.NumbaTypeError:\n"
+        "    masked = 'refused'\n"
+        "print(n, len(k.compiled.stats.cache_hits), *lean, *z, masked,\n"
+        "      entrypoints._already_initialized)\n"
+    )
+    runs = _twice(code, tmp_path)
+    assert runs[0][:2] == ["2", "0"]  # compiled
+    # loaded: none of numba's other start-up work; the compile after it works
+    assert runs[1] == ["2", "1", "False", "False", "False", "False",
+                       "3.0", "3.0", "3.0", "refused", "True"]  # fmt: skip
