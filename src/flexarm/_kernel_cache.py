@@ -360,8 +360,11 @@ def _install_lean_load(caching: Any) -> None:
         return
 
     def _compilation_chain_init_hook(self: Any) -> None:
-        # a cached dispatcher's extensions wait for a cache miss (load_overload)
-        if not isinstance(getattr(self, "_cache", None), cache):
+        # a kernel of flexarm's cache (its arguments: arrays, numbers, tuples) waits
+        # for a cache miss (load_overload); any other function as numba does (an
+        # extension may type its arguments)
+        cache_file = getattr(getattr(self, "_cache", None), "_cache_file", None)
+        if not getattr(cache_file, "_ours", False):
             init_hook(self)
 
     Dispatcher._compilation_chain_init_hook = _compilation_chain_init_hook  # type: ignore[attr-defined]
