@@ -52,7 +52,10 @@ The compiled-kernel cache (issue 11, instant start). :func:`install_cache`, call
   reads an environment's globals (only object mode does), so those of numba's
   modules not yet imported get the module's name alone. numba's type of an array
   argument asks ``np.ma`` (importing ``numpy.ma``, 20-60 ms) whether it is a masked
-  array; a plain ``ndarray`` is typed without asking.
+  array; a plain ``ndarray`` is typed without asking. numba resolves a cached
+  function's source path and writes a temporary file into its cache directory
+  (a writability check) for every function it builds (~1.5 ms each, some 50 per
+  command); here once per source file and per directory.
 * **No SciPy for cached code.** numba's first compile or cache load imports its
   ``np.linalg`` support, which imports ``scipy.linalg`` (0.3–1.3 s) only to check
   that BLAS is there. flexarm's kernels call no BLAS; the check is made without the
