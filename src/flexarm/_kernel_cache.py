@@ -39,6 +39,23 @@ The compiled-kernel cache (issue 11, instant start). :func:`install_cache`, call
   every load: about half the load. Loaded from flexarm's cache, the bitcode is
   parsed only if something needs it: a compile that links the function, or a symbol
   lookup the function's own entry points (registered at the load) do not answer.
+* **A cache load without numba's other start-up work** (each measured on a warm
+  ``flexarm simulate``, which loads two or three kernels): numba scans every
+  installed package's entry points for its extensions (``importlib.metadata``,
+  60-110 ms) before any compile *or load*; a flexarm kernel with a disk cache
+  waits for a cache miss to do it, as the compile that follows needs it. numba
+  compiles its runtime's own LLVM library (50-100 ms) at the first load; here the
+  load registers the runtime's C functions only, and the library compiles when a
+  compile links it (``rtsys.library``). Rebuilding a cached function's
+  environments imports the modules of numba's own functions it contains
+  (``numba.np.arrayobj``, ``numba.np.npyimpl``: 80-150 ms); nopython code never
+  reads an environment's globals (only object mode does), so those of numba's
+  modules not yet imported get the module's name alone. numba's type of an array
+  argument asks ``np.ma`` (importing ``numpy.ma``, 20-60 ms) whether it is a masked
+  array; a plain ``ndarray`` is typed without asking. numba resolves a cached
+  function's source path and writes a temporary file into its cache directory
+  (a writability check) for every function it builds (~1.5 ms each, some 50 per
+  command); here once per source file and per directory.
 * **No SciPy for cached code.** numba's first compile or cache load imports its
   ``np.linalg`` support, which imports ``scipy.linalg`` (0.3–1.3 s) only to check
   that BLAS is there. flexarm's kernels call no BLAS; the check is made without the
@@ -55,7 +72,6 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import functools
-import importlib.abc
 import importlib.util
 import os
 import sys
@@ -194,6 +210,8 @@ def _configure_numba() -> None:
         _prune_daily(root)
     _install_index(caching, root)
     _install_lean_load(caching)
+    _install_lean_env()
+    _install_typeof_array()
     _install_lazy_bitcode()
     _install_blas_check(CPUContext)
 
@@ -212,26 +230,43 @@ def _install_locator(caching: Any, directory: Path) -> None:
         def __init__(self, py_func: Any, py_file: str) -> None:
             self._py_file = py_file
             self._lineno = py_func.__code__.co_firstlineno
-            path = Path(py_file).resolve()
-            sub = path.parent.relative_to(_PACKAGE)
-            # one directory per content of the source file: checkouts with other
-            # contents of a file keep their own entries (no index overwritten back
-            # and forth), checkouts with the same content share them
-            here = f"{path.stem}-{_content_hash(str(path))}"
-            self._cache_path = str(directory.joinpath(*sub.parts, here))
+            self._cache_path = str(_entry_dir(py_file))
 
         def get_cache_path(self) -> str:
             return self._cache_path
 
+        def ensure_cache_path(self) -> None:
+            # numba's check (the directory made, a temporary file written) once per
+            # directory, not once per function: a command builds some 50 functions
+            if self._cache_path not in _WRITABLE:
+                super().ensure_cache_path()
+                _WRITABLE.add(self._cache_path)
+
         @classmethod
         def from_function(cls, py_func: Any, py_file: str) -> Any:
-            try:
-                Path(py_file).resolve().relative_to(_PACKAGE)
-            except (ValueError, OSError):
+            if _entry_dir(py_file) is None:
                 return None  # not flexarm's: numba's own locators
             return super().from_function(py_func, py_file)
 
+    @functools.cache
+    def _entry_dir(py_file: str) -> Path | None:
+        """The cache directory of the functions of ``py_file``, None if not
+        flexarm's (once per file: resolving a path costs a system call a part)."""
+        try:
+            path = Path(py_file).resolve()
+            sub = path.parent.relative_to(_PACKAGE)
+        except (ValueError, OSError):
+            return None
+        # one directory per content of the source file: checkouts with other
+        # contents of a file keep their own entries (no index overwritten back
+        # and forth), checkouts with the same content share them
+        return directory.joinpath(*sub.parts, f"{path.stem}-{_content_hash(str(path))}")
+
     impl._locator_classes.insert(0, FlexarmCacheLocator)
+
+
+#: The cache directories checked writable in this process.
+_WRITABLE: set[str] = set()
 
 
 @functools.cache
@@ -299,21 +334,162 @@ def _install_lean_load(caching: Any) -> None:
     if original is None or getattr(original, "_flexarm", False):  # pragma: no cover
         return
     try:
+        from numba.core import entrypoints
+        from numba.core.dispatcher import Dispatcher
         from numba.core.runtime import rtsys
     except ImportError:  # pragma: no cover - another numba
         return
+    init_hook: Any = getattr(Dispatcher, "_compilation_chain_init_hook", None)
+    init_all: Any = getattr(entrypoints, "init_all", None)
+
+    lean_runtime = _install_lazy_runtime(rtsys)
 
     def load_overload(self: Any, sig: Any, target_context: Any) -> Any:
-        rtsys.initialize(target_context)  # what the machine code calls into
+        # what the machine code calls into
+        (lean_runtime or rtsys.initialize)(target_context)
         token = _LAZY.set(bool(getattr(self._cache_file, "_ours", False)))
         try:
             with self._guard_against_spurious_io_errors():
-                return self._load_overload(sig, target_context)
+                loaded = self._load_overload(sig, target_context)
         finally:
             _LAZY.reset(token)
+        if loaded is None and init_all is not None:
+            init_all()  # a compile follows: numba's extensions first, as numba does
+        return loaded
 
     load_overload._flexarm = True  # type: ignore[attr-defined]
     cache.load_overload = load_overload
+    if init_hook is None or init_all is None:  # pragma: no cover - another numba
+        return
+
+    def _compilation_chain_init_hook(self: Any) -> None:
+        # a kernel of flexarm's cache (its arguments: arrays, numbers, tuples) waits
+        # for a cache miss (load_overload); any other function as numba does (an
+        # extension may type its arguments)
+        cache_file = getattr(getattr(self, "_cache", None), "_cache_file", None)
+        if not getattr(cache_file, "_ours", False):
+            init_hook(self)
+
+    Dispatcher._compilation_chain_init_hook = _compilation_chain_init_hook  # type: ignore[attr-defined]
+
+
+def _install_lean_env() -> None:
+    """Environments of numba's own functions rebuilt without importing their modules
+    (module docstring)."""
+    try:
+        from numba.core import environment
+    except ImportError:  # pragma: no cover - another numba
+        return
+    original: Any = getattr(environment, "_rebuild_env", None)
+    env_cls: Any = getattr(environment, "Environment", None)
+    if original is None or env_cls is None or getattr(original, "_flexarm", False):
+        return  # pragma: no cover
+
+    def _rebuild_env(modname: str, consts: Any, env_name: str) -> Any:
+        if (
+            _LAZY.get()
+            and not consts
+            and modname.startswith("numba.")
+            and modname not in sys.modules
+            and environment.lookup_environment(env_name) is None
+        ):
+            # nopython code never reads its environment's globals (only object
+            # mode does, numba/core/pylowering.py): the module's name stands in
+            env = env_cls({"__name__": modname})
+            env.env_name = env_name
+            env_cls._memo[env_name] = env
+            return env
+        return original(modname, consts, env_name)
+
+    _rebuild_env._flexarm = True  # type: ignore[attr-defined]
+    # pickled by name, as numba's own (an Environment's __reduce__ names it): a
+    # saved entry loads in any process, with or without flexarm
+    _rebuild_env.__module__ = environment.__name__
+    _rebuild_env.__qualname__ = original.__qualname__
+    environment._rebuild_env = _rebuild_env
+
+
+def _install_typeof_array() -> None:
+    """numba's type of a NumPy array without importing ``numpy.ma`` (module
+    docstring)."""
+    import numpy as np
+
+    try:
+        from numba.core.typing import typeof as nb_typeof
+        from numba.np import numpy_support
+    except ImportError:  # pragma: no cover - another numba
+        return
+    registry: Any = getattr(nb_typeof, "typeof_impl", None)
+    if registry is None:  # pragma: no cover
+        return
+    original = registry.dispatch(np.ndarray)
+    if getattr(original, "_flexarm", False):  # pragma: no cover
+        return
+
+    def _typeof_ndarray(val: Any, c: Any) -> Any:
+        if type(val) is not np.ndarray:  # a subclass: maybe numpy.ma's
+            return original(val, c)
+        # a plain ndarray is no MaskedArray: numba's own steps after that check
+        try:
+            dtype = numpy_support.from_dtype(val.dtype)
+        except nb_typeof.errors.NumbaNotImplementedError:  # numba's own message
+            return original(val, c)
+        layout = numpy_support.map_layout(val)
+        return nb_typeof.types.Array(
+            dtype, val.ndim, layout, readonly=not val.flags.writeable
+        )
+
+    _typeof_ndarray._flexarm = True  # type: ignore[attr-defined]
+    registry.register(np.ndarray)(_typeof_ndarray)
+
+
+def _install_lazy_runtime(rtsys: Any) -> Any:
+    """An initialisation of numba's runtime for a cache load: the C helpers' symbols
+    now, the runtime's own compiled library (numba compiles it at every start) only
+    when a compile links it or a symbol lookup needs it (module docstring).
+
+    Returns the initialiser ``init(target_context)``, or None for another numba.
+    """
+    try:
+        from llvmlite import binding as ll
+        from numba.core import config
+        from numba.core.compiler_lock import global_compiler_lock
+        from numba.core.runtime import _nrt_python, nrtdynmod  # type: ignore[attr-defined]
+    except ImportError:  # pragma: no cover - another numba
+        return None
+    runtime_cls = type(rtsys)
+    library: Any = getattr(runtime_cls, "library", None)
+    compile_nrt: Any = getattr(nrtdynmod, "compile_nrt_functions", None)
+    helpers = getattr(_nrt_python, "c_helpers", None)
+    if not isinstance(library, property) or compile_nrt is None or helpers is None:
+        return None  # pragma: no cover
+    getter: Any = library.fget
+    if getattr(getter, "_flexarm", False):  # pragma: no cover - installed
+        return getattr(runtime_cls, "_flexarm_init", None)
+
+    def lazy_library(self: Any) -> Any:
+        context = self.__dict__.pop("_flexarm_context", None)
+        if context is not None:  # initialised for a load: compile it now
+            with global_compiler_lock:
+                self._library = compile_nrt(context)
+        return getter(self)
+
+    def init(target_context: Any) -> None:
+        if rtsys._init:
+            return
+        with global_compiler_lock:  # numba's initialize() without the compile
+            if getattr(config, "NRT_STATS", False):
+                _nrt_python.memsys_enable_stats()
+            for py_name, address in helpers.items():
+                ll.add_symbol(py_name if py_name.startswith("_") else "NRT_" + py_name,
+                              address)  # fmt: skip
+            rtsys._flexarm_context = target_context
+            rtsys._init = True
+
+    lazy_library._flexarm = True  # type: ignore[attr-defined]
+    runtime_cls.library = property(lazy_library, doc=library.__doc__)
+    runtime_cls._flexarm_init = staticmethod(init)
+    return init
 
 
 #: True while a function of flexarm's cache loads (its bitcode may wait).
@@ -454,8 +630,9 @@ def _install_blas_check(cpu_context: type) -> None:
     cpu_context.load_additional_registries = load_additional_registries  # type: ignore[attr-defined]
 
 
-class _AfterNumba(importlib.abc.Loader):
-    """numba's loader, then :func:`_configure_numba`."""
+class _AfterNumba:
+    """numba's loader, then :func:`_configure_numba` (an import loader by its
+    methods: ``importlib.abc``'s import would cost every command ~1 ms)."""
 
     def __init__(self, loader: Any) -> None:
         self._loader = loader
@@ -471,8 +648,9 @@ class _AfterNumba(importlib.abc.Loader):
         return getattr(self._loader, name)
 
 
-class _NumbaFinder(importlib.abc.MetaPathFinder):
-    """Finds numba as the other finders do, with :class:`_AfterNumba` as loader."""
+class _NumbaFinder:
+    """Finds numba as the other finders do, with :class:`_AfterNumba` as loader (a
+    meta path finder by its ``find_spec``)."""
 
     def find_spec(self, fullname: str, path: Any, target: Any = None) -> Any:
         if fullname != "numba":
@@ -481,7 +659,7 @@ class _NumbaFinder(importlib.abc.MetaPathFinder):
             sys.meta_path.remove(self)
         spec = importlib.util.find_spec("numba")
         if spec is not None and spec.loader is not None:
-            spec.loader = _AfterNumba(spec.loader)
+            spec.loader = _AfterNumba(spec.loader)  # type: ignore[assignment]
         return spec
 
 
