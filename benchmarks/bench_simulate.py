@@ -30,10 +30,16 @@ from collections.abc import Callable
 
 import numpy as np
 
-from flexarm.description import ArmDescription, FlexibleLink, Joint, TipPayload
 from flexarm.dynamics import _entry, _kernels, assemble_model
 from flexarm.io.preset_arms import preset_path, tekweme_two_link
 from flexarm.simulation import choose_method, paper_initial_state, simulate
+
+# the 5 x 5 chain the tests use too (tests/support/arms.py)
+sys.path.insert(
+    0,
+    os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tests"),
+)
+from support.arms import chain_arm
 
 RTOL, ATOL, RATE = 1e-8, 1e-10, 500.0
 
@@ -88,18 +94,6 @@ def paper_model(sigma: float | str = 300.0, modes: int = 2, damping: str = "pape
     return assemble_model(
         tekweme_two_link(stiffness=sigma, modes=modes), damping=damping
     )
-
-
-def chain_arm(n_links: int, modes: int) -> ArmDescription:
-    """An n-link chain of Table 1-like links (aluminium strip 35 x 3 mm, 0.4 m each)."""
-    link = FlexibleLink(length=0.4, linear_density=0.2799, flexural_rigidity=5.434)
-    joint = Joint(stiffness=300.0, hub_mass=0.3, hub_inertia=4e-4)
-    return ArmDescription(
-        links=(link,) * n_links,
-        joints=(Joint(stiffness=300.0, hub_inertia=1.5e-4),) + (joint,) * (n_links - 1),
-        payload=TipPayload(mass=0.1),
-        name=f"{n_links}-link chain",
-    ).with_modes(modes)
 
 
 def bench_a(baseline_python: bool = True) -> list[str]:

@@ -16,11 +16,12 @@ import math
 import numpy as np
 import pytest
 
-from flexarm.description import ArmDescription, FlexibleLink, Joint, TipPayload
+from flexarm.description import ArmDescription
 from flexarm.dynamics import _entry, _kernels, assemble_model, energy
 from flexarm.dynamics.assemble import _pack
 from flexarm.dynamics.kinematics import KINEMATICS
 from flexarm.io.preset_arms import tekweme_two_link
+from support.arms import chain_arm
 from support.dynamics import mass_derivatives, max_relative_error, random_state
 
 
@@ -220,18 +221,6 @@ def test_partial_masks_match_the_solve_of_the_whole_mass_matrix(kin):
             np.testing.assert_array_equal(out, got)
 
 
-def _chain(n_links, modes):
-    """An n-link chain of Table 1-like links (aluminium strip 35 x 3 mm, 0.4 m)."""
-    link = FlexibleLink(length=0.4, linear_density=0.2799, flexural_rigidity=5.434)
-    joint = Joint(stiffness=300.0, hub_mass=0.3, hub_inertia=4e-4)
-    return ArmDescription(
-        links=(link,) * n_links,
-        joints=(Joint(stiffness=300.0, hub_inertia=1.5e-4),) + (joint,) * (n_links - 1),
-        payload=TipPayload(mass=0.1),
-        gravity=9.81,
-    ).with_modes(modes)
-
-
 @pytest.mark.parametrize(("n_links", "modes"), [(5, 5), (19, 8)])
 def test_leading_held_shafts_and_large_arms_match_the_whole_solve(n_links, modes):
     # the lean kernel factorises the free coordinates where they lie when they are a
@@ -240,7 +229,7 @@ def test_leading_held_shafts_and_large_arms_match_the_whole_solve(n_links, modes
     # second method: the whole M, h, g of model_terms and the equations of MODEL.md
     # §4, §7 on the free block: a backward-stable solve leaves a residual of rounding
     # size whatever cond(M_ff) (up to 3e10 here), and qdd = 0 on held coordinates
-    model = assemble_model(_chain(n_links, modes), damping="paper")
+    model = assemble_model(chain_arm(n_links, modes, gravity=9.81), damping="paper")
     p, N, n = model.kernel_params, model.n_q, model.n_links
     assert ((N + _kernels.ROWS) * N > _kernels.STACK_TABLE) == (n_links == 19)
     q, qd = random_state(7, N, n)
