@@ -205,9 +205,13 @@ def _time(name: str, value: object, *, positive: bool = False) -> float:
     return t
 
 
-@cache
 def zero_torque(n_joints: int) -> TorqueTable:
-    """``u = 0`` for all t, shape (n,) (one immutable table per ``n``)."""
+    """``u = 0`` for all t, shape (n,) (one immutable table per ``n``, shared)."""
+    return _zero_torque(n_joints)
+
+
+@cache
+def _zero_torque(n_joints: int) -> TorqueTable:
     return TorqueTable(
         times=np.zeros(1), values=np.zeros((1, n_joints)), description="zero"
     )
