@@ -140,6 +140,7 @@ class TorqueTable:
         edges = np.concatenate([[t0], inner, [t1]])
         a, b = edges[:-1], edges[1:]
         # the function is linear on each piece: fit the line through two inner points
+        # (the second as 2 (b - a) / 3: it rounds unlike 2 * third), both in one call
         third = (b - a) / 3.0
         u = self.evaluate(np.concatenate([a + third, a + 2.0 * (b - a) / 3.0]))
         ua, ub = u[: a.size], u[a.size :]

@@ -41,9 +41,10 @@ def available_memory() -> int | None:
             text = os.read(fd, 1 << 14)
         finally:
             os.close(fd)
-        at = text.find(b"MemAvailable:")
+        key = b"MemAvailable:"
+        at = text.find(key)
         if at >= 0:
-            return int(text[at + 13 :].split(None, 1)[0]) * 1024
+            return int(text[at + len(key) :].split(None, 1)[0]) * 1024
     except (OSError, ValueError, IndexError):
         pass
     try:

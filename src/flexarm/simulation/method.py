@@ -153,8 +153,8 @@ def choose_method(
     p = model.kernel_params
     M = _mass_matrix(model, np.asarray(q0, dtype=float))
     n_f = idx.size
-    stiff = p.stiffness_diag
-    damp = p.damping_diag
+    stiff = np.array(p.stiffness_diag, dtype=float)  # own copies: kp, kd go in
+    damp = np.array(p.damping_diag, dtype=float)
     n = model.n_links
     if kp is not None:
         stiff[:n] += np.asarray(kp, dtype=float)

@@ -440,23 +440,28 @@ def modal_basis(
     (identity, zero frequencies: the plain equations), so that the run itself
     reports the failure.
     """
-    from flexarm.simulation._arm_rhs import energy_mass_matrix
-
     free = np.asarray(free, dtype=bool)
     idx = np.flatnonzero(free).astype(np.int64)
     nf = idx.size
     q_ref = np.array(q0, dtype=float)
     q_ref[n_links:] = 0.0
+    M0 = _arm_rhs.energy_mass_matrix(q_ref, params)[np.ix_(idx, idx)]
+    K0 = np.asarray(params.stiffness_matrix, dtype=float)[np.ix_(idx, idx)]
+    D0 = np.diag(np.asarray(params.damping_diag, dtype=float)[idx])
 
-    def basis(phi: FloatArray, phi_inv: FloatArray, omega: FloatArray) -> ModalBasis:
+    def basis(
+        phi: FloatArray, phi_inv: FloatArray, omega: FloatArray, linear: bool = True
+    ) -> ModalBasis:
+        # linear: M0, D0 are those of a valid linearisation (C may enter the flow)
         blocks = _undamped_blocks(omega)
-        C = phi_inv @ np.linalg.solve(M0, D0) @ phi if ok else np.zeros((nf, nf))
-        damp = bool(damped and ok and np.any(C != 0.0))
-        if damp:
-            with np.errstate(all="ignore"):
-                found = _damped_blocks(omega, C)
-            damp = found is not None
-            blocks = found if found is not None else blocks
+        damp = False
+        if damped and linear and np.all(np.isfinite(D0)):
+            C = phi_inv @ np.linalg.solve(M0, D0) @ phi
+            if np.any(C != 0.0):
+                with np.errstate(all="ignore"):
+                    found = _damped_blocks(omega, C)
+                if found is not None:
+                    blocks, damp = found, True
         W, kind, sig, s2, a0 = (np.ascontiguousarray(b) for b in blocks)
         return ModalBasis(
             q_ref, idx, np.ascontiguousarray(phi), np.ascontiguousarray(phi_inv),
@@ -464,17 +469,15 @@ def modal_basis(
             kind, sig, s2, a0, damp,
         )  # fmt: skip
 
-    ok = False
-    M0 = energy_mass_matrix(q_ref, params)[np.ix_(idx, idx)]
-    K0 = np.asarray(params.stiffness_matrix, dtype=float)[np.ix_(idx, idx)]
-    D0 = np.diag(np.asarray(params.damping_diag, dtype=float)[idx])
-    trivial = basis(np.eye(nf), np.eye(nf), np.zeros(nf))
+    def trivial() -> ModalBasis:
+        return basis(np.eye(nf), np.eye(nf), np.zeros(nf), linear=False)
+
     if not (np.all(np.isfinite(M0)) and np.all(np.isfinite(K0))):
-        return trivial
+        return trivial()
     try:
         L = np.linalg.cholesky(M0)
     except np.linalg.LinAlgError:
-        return trivial
+        return trivial()
     Li = np.linalg.inv(L)
     w2, V = np.linalg.eigh(Li @ K0 @ Li.T)
     phi = Li.T @ V
@@ -482,10 +485,9 @@ def modal_basis(
     try:
         phi_inv = np.linalg.inv(phi)
     except np.linalg.LinAlgError:
-        return trivial
+        return trivial()
     omega = np.sqrt(np.clip(w2, 0.0, None))
     omega[omega < 1e-9 * max(1.0, float(omega.max(initial=0.0)))] = 0.0
-    ok = bool(np.all(np.isfinite(D0)))
     return basis(phi, phi_inv, omega)
 
 
