@@ -126,8 +126,9 @@ class Shaper(FieldsEqual):
         -------
         Shaper
             Impulses ``A_i B_j`` at ``t_i + s_j`` (times closer than 1e-10 of the
-            duration merged, amplitudes added); the design modes of both, ``self``'s
-            first. The type is the common type, or ``"self*other"``.
+            duration merged: amplitudes added, at their amplitude-weighted mean
+            time); the design modes of both, ``self``'s first. The type is the
+            common type, or ``"self*other"``.
         """
         if not isinstance(other, Shaper):
             raise ParameterError(f"`other` must be a Shaper; got {type(other)!r}")
@@ -139,7 +140,17 @@ class Shaper(FieldsEqual):
         starts = np.concatenate(([True], np.diff(t) > tol))
         group = np.cumsum(starts) - 1
         merged_a = np.bincount(group, weights=a)
-        merged_t = t[starts]
+        # a group's impulse at its amplitude-weighted mean time (the first time
+        # plus the mean offset: exactly that time when all coincide): the merge
+        # then changes the shaper's response by O((w dt)^2), not O(w dt); a group
+        # whose amplitudes cancel keeps its first time
+        first = t[starts]
+        moment = np.bincount(group, weights=a * (t - first[group]))
+        weight = np.bincount(group, weights=np.abs(a))
+        sound = np.abs(merged_a) > 1e-9 * weight
+        merged_t = first + np.divide(
+            moment, merged_a, out=np.zeros_like(first), where=sound
+        )
         kind = self.type if self.type == other.type else f"{self.type}*{other.type}"
         vtols = {s.vtol for s in (self, other) if s.vtol is not None}
         return Shaper(
