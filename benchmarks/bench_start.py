@@ -8,6 +8,12 @@ same interpreter importing what the command cannot do without (numpy; numpy and
 numba), measured in the same session: the machine is shared, and the ratio to the
 floor is what carries over to a quiet one.
 
+A warm ``flexarm simulate`` loads the kernels built ahead of time (``flexarm._aot``:
+the first run asks for them, a background process builds them); before it is timed,
+each command runs once and ``python -m flexarm._aot`` finishes those builds. The
+same command with ``FLEXARM_AOT=0`` (the JIT's cache only, numba imported) is timed
+beside it.
+
 The first command after an installation is emulated by an empty compiled-kernel
 cache (``FLEXARM_CACHE_DIR`` pointing to a new directory): every kernel the command
 uses compiles. It takes minutes here; ``--no-cold`` skips it.
@@ -92,16 +98,27 @@ def bench_start(cold: bool = True) -> list[str]:
             f"(goal <= {GOAL_MODES} s {_mark(t_modes, GOAL_MODES)}; "
             f"{t_modes - floor_np:+.3f} s over importing numpy)"
         )
+        paper = [*simulate, "--scenario", "paper", "--shafts", "held"]
+        for argv in (simulate, paper):  # their kernels built ahead of time
+            _wall(argv, env)
+        _wall([py, "-m", "flexarm._aot"], env)
         t_sim = _median(simulate, env)
         lines.append(
             f"  flexarm simulate, 10 s, warm cache: {t_sim:.3f} s (goal <= "
             f"{GOAL_SIMULATE} s {_mark(t_sim, GOAL_SIMULATE)}; "
             f"{t_sim - floor_nb:+.3f} s over importing numpy and numba)"
         )
-        t_paper = _median([*simulate, "--scenario", "paper", "--shafts", "held"], env)
+        t_paper = _median(paper, env)
         lines.append(
             f"  ... the paper's scenario, held shafts: {t_paper:.3f} s "
             f"({t_paper - floor_nb:+.3f} s over importing numpy and numba)"
+        )
+        jit_only = {**env, "FLEXARM_AOT": "0"}
+        t_jit = _median(simulate, jit_only)
+        lines.append(
+            f"  ... JIT only (FLEXARM_AOT=0, numba imported): {t_jit:.3f} s "
+            f"({t_jit - floor_nb:+.3f} s over importing numpy and numba; "
+            f"built ahead of time {t_sim / t_jit:.2f}x of it)"
         )
         if cold:
             cache = Path(tmp) / "empty-cache"
@@ -111,7 +128,13 @@ def bench_start(cold: bool = True) -> list[str]:
                 f"{t_cold:.1f} s (goal <= {GOAL_FIRST:g} s "
                 f"{_mark(t_cold, GOAL_FIRST)})"
             )
-            t_again = _wall(simulate, {**env, "FLEXARM_CACHE_DIR": str(cache)})
+            cold_env = {**env, "FLEXARM_CACHE_DIR": str(cache)}
+            t_build = _wall([py, "-m", "flexarm._aot"], cold_env)
+            lines.append(
+                f"  ... its kernels built ahead of time (in the background after "
+                f"it; waited for here): {t_build:.1f} s"
+            )
+            t_again = _wall(simulate, cold_env)
             lines.append(f"  ... the next run from that cache: {t_again:.3f} s")
     return lines
 

@@ -9,6 +9,9 @@ import pytest
 from hypothesis import settings
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+# The runs of the suite are the JIT's: no ahead-of-time modules used or built
+# (flexarm._aot; tests/test_aot.py turns them on where it tests them).
+os.environ.setdefault("FLEXARM_AOT", "0")
 
 # CI runs a fixed set of hypothesis examples (reproducible verdicts); local runs
 # draw new ones each time, so that the properties keep being explored.

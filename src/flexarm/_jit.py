@@ -13,6 +13,12 @@ Two tools every stage with compiled code uses:
   milliseconds as Python). Inside :func:`interpreted` (``flexarm modes`` uses it),
   or with the environment variable ``FLEXARM_JIT=0``, kernels run as the same Python
   code; their results agree with the compiled ones to rounding (a few 1e-16).
+* :func:`njit` — ``numba.njit`` for a module-level function, deferred until numba is
+  first needed (:func:`ensure_numba`), so that importing a module with compiled
+  code does not import numba: a command whose kernels load ahead-of-time compiled
+  (:mod:`flexarm._aot`) never imports it. Until then the module holds a stand-in
+  that becomes the dispatcher at the first compiled use; :func:`on_numba` names
+  a module's numba extensions (intrinsics, overloads), registered at that moment.
 
 Everything is compiled ``nogil=True``: a compiled run releases the GIL, so runs in
 threads proceed on all cores (:func:`flexarm.simulation.batch.simulate_many`).
@@ -24,12 +30,23 @@ import contextlib
 import contextvars
 import functools
 import os
+import sys
+import threading
 import types
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["clone", "interpreted", "jit_cached", "kernel"]
+__all__ = [
+    "clone",
+    "ensure_numba",
+    "interpreted",
+    "jit_cached",
+    "kernel",
+    "njit",
+    "on_numba",
+    "resolved",
+]
 
 
 def clone(func: Callable[..., Any], glb: dict[str, Any], suffix: str) -> Any:
@@ -92,8 +109,7 @@ def jit_cached(func: Callable[..., Any], *, depends: Sequence[str] = ()) -> Any:
     -------
     numba dispatcher
     """
-    import numba
-
+    numba = ensure_numba()
     return numba.njit(cache=True, nogil=True)(
         clone(func, func.__globals__, _fingerprint(func, depends))
     )
@@ -161,8 +177,7 @@ class kernel:
         """The numba dispatcher (built, and loaded from or written to the cache,
         once)."""
         if self._compiled is None:
-            import numba
-
+            numba = ensure_numba()
             glb = dict(self.py_func.__globals__)
             for name, callee in self._callees().items():
                 glb[name] = callee if callee is self else callee.compiled
@@ -175,3 +190,111 @@ class kernel:
 
     def __repr__(self) -> str:
         return f"<flexarm kernel {self.py_func.__module__}.{self.py_func.__qualname__}>"
+
+
+# ---------------------------------------------------------------- deferred njit
+class _Deferred:
+    """``numba.njit(**options)(func)`` made at :func:`ensure_numba` (:func:`njit`).
+
+    Calling it, or reading an attribute the function has not, makes the dispatcher;
+    :attr:`py_func` is the Python function without numba.
+    """
+
+    def __init__(self, func: Callable[..., Any], options: dict[str, Any]) -> None:
+        self.py_func = func
+        self._options = options
+        self._dispatcher: Any = None
+        functools.update_wrapper(self, func)
+
+    @property
+    def dispatcher(self) -> Any:
+        """The numba dispatcher (numba imported, every deferred function made)."""
+        if self._dispatcher is None:
+            ensure_numba()
+        return self._dispatcher
+
+    def __call__(self, *args: Any) -> Any:
+        return (self._dispatcher or self.dispatcher)(*args)
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__"):
+            raise AttributeError(name)
+        return getattr(self.dispatcher, name)
+
+    def __repr__(self) -> str:
+        return f"<deferred numba function {self.py_func.__qualname__}>"
+
+
+_PENDING: list[_Deferred] = []
+_EXTENSIONS: list[Callable[[], None]] = []
+_ACTIVE: list[bool] = []  # [True] once numba is in use
+_LOCK = threading.RLock()
+
+
+def njit(**options: Any) -> Callable[[Callable[..., Any]], Any]:
+    """``numba.njit(**options)``, deferred until numba is first needed.
+
+    Before :func:`ensure_numba` the decorated name is a stand-in, replaced by the
+    dispatcher in every module of flexarm that holds it when numba comes in;
+    afterwards (or once numba is imported anyway) the dispatcher itself.
+    """
+
+    def decorate(func: Callable[..., Any]) -> Any:
+        deferred = _Deferred(func, options)
+        with _LOCK:
+            _PENDING.append(deferred)
+            if _ACTIVE or "numba" in sys.modules:
+                ensure_numba()
+                return deferred.dispatcher
+        return deferred
+
+    return decorate
+
+
+def on_numba(install: Callable[[], None]) -> None:
+    """Call ``install()`` (a module's numba extensions) when numba comes in (now if
+    it is in use)."""
+    with _LOCK:
+        _EXTENSIONS.append(install)
+        if _ACTIVE:
+            ensure_numba()
+
+
+def ensure_numba() -> Any:
+    """Import numba, register the extensions of :func:`on_numba`, make the
+    dispatchers of :func:`njit` and put them in place of their stand-ins.
+
+    Returns the numba module. Every path that compiles or loads with numba calls it
+    first (:func:`jit_cached`, :class:`kernel`, ``compile_around``).
+    """
+    import numba
+
+    with _LOCK:
+        if not _ACTIVE:
+            _ACTIVE.append(True)
+        made = bool(_PENDING)
+        while _EXTENSIONS or _PENDING:
+            if _EXTENSIONS:
+                _EXTENSIONS.pop(0)()
+                continue
+            deferred = _PENDING.pop(0)
+            deferred._dispatcher = numba.njit(**deferred._options)(deferred.py_func)
+        if made:
+            _replace_stand_ins()
+    return numba
+
+
+def _replace_stand_ins() -> None:
+    """The made dispatchers in place of their stand-ins in flexarm's modules."""
+    for name, module in list(sys.modules.items()):
+        if not name.startswith("flexarm") or module is None:
+            continue
+        space = vars(module)
+        for key, value in list(space.items()):
+            if isinstance(value, _Deferred) and value._dispatcher is not None:
+                space[key] = value._dispatcher
+
+
+def resolved(value: Any) -> Any:
+    """The dispatcher of a stand-in of :func:`njit` (numba in use), else ``value``."""
+    return value.dispatcher if isinstance(value, _Deferred) else value

@@ -93,6 +93,9 @@ __all__ = [
 PRUNE_AFTER_DAYS = 30.0
 _PACKAGE = Path(__file__).resolve().parent
 _PRUNE_MARK = ".last-pruned"
+#: The files of flexarm._aot: built extension modules, build requests and notes of
+#: failed builds.
+_AOT_FILES = (".so", ".pyd", ".pkl", ".failed")
 
 
 def cache_root(environ: dict[str, str] | None = None) -> Path | None:
@@ -136,7 +139,8 @@ def prune_cache(
 ) -> list[Path]:
     """Delete the cache files under ``root`` not used for ``max_age_days``.
 
-    Only numba's files (``.nbi``, ``.nbc``) in the version directories of
+    Only numba's files (``.nbi``, ``.nbc``) and the ahead-of-time modules of
+    :mod:`flexarm._aot` (:data:`_AOT_FILES`) in the version directories of
     :func:`cache_dir` are considered. A file's modification time is its last use (a
     load refreshes it); directories left empty are removed. Errors (a file another
     process removes) are ignored.
@@ -164,7 +168,7 @@ def prune_cache(
     for version in versions:
         for dirpath, _dirs, filenames in os.walk(version, topdown=False):
             for name in filenames:
-                if not name.endswith((".nbi", ".nbc")):
+                if not name.endswith((".nbi", ".nbc", *_AOT_FILES)):
                     continue
                 path = Path(dirpath) / name
                 with contextlib.suppress(OSError):

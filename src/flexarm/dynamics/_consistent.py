@@ -33,9 +33,9 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import numba
 import numpy as np
 
+from flexarm._jit import njit
 from flexarm.dynamics._kernels import (
     _BLOCK_SCALARS,
     _FLAGS,
@@ -121,7 +121,7 @@ def consistent_params(
     )
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def joint_positions(q, params):
     """Joint and tip positions ``r_1 .. r_(n+1)`` [m] as complex ``X + i Y``, (n + 1,).
 
@@ -157,7 +157,7 @@ def joint_positions(q, params):
     return r
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def joint_positions_series(q, params):
     """:func:`joint_positions` per column of ``q`` (N, n_t): (n + 1, n_t), complex."""
     n = params.ints[_N_LINKS]

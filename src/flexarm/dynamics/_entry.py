@@ -25,9 +25,9 @@ import hashlib
 from pathlib import Path
 from typing import Any
 
-import numba
 import numpy as np
 
+from flexarm._jit import njit
 from flexarm.dynamics import _consistent, _kernels
 from flexarm.dynamics._consistent import joint_positions, joint_positions_series
 from flexarm.dynamics._kernels import (
@@ -64,13 +64,13 @@ _KEY = hashlib.sha256(b"".join(Path(f).read_bytes() for f in SOURCES)).hexdigest
 def _cached(func: Any) -> Any:
     """``numba.njit(cache=True)``, the cache entry named after :data:`SOURCES`."""
     func.__qualname__ = f"{func.__qualname__}_{_KEY}"
-    return numba.njit(cache=True)(func)
+    return njit(cache=True)(func)
 
 
 def _cached_inline(func: Any) -> Any:
     """:func:`_cached`, and inlined (numba IR) into its jitted callers."""
     func.__qualname__ = f"{func.__qualname__}_{_KEY}"
-    return numba.njit(cache=True, inline="always")(func)
+    return njit(cache=True, inline="always")(func)
 
 
 @_cached_inline

@@ -12,7 +12,7 @@ the packed parameters (:class:`KernelParams`), read by the one assembler
 in :mod:`flexarm.dynamics._entry`; the node rule of the consistent kinematics is
 :func:`flexarm.dynamics._consistent.consistent_params`.
 
-Every kernel is ``@numba.njit(cache=True)``; the plain NumPy version of each is its
+Every kernel is ``@njit(cache=True)``; the plain NumPy version of each is its
 ``.py_func`` attribute (used as the baseline of the benchmarks and in debugging).
 
 Formulation
@@ -49,12 +49,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
-import numba
 import numpy as np
-from llvmlite import ir
-from numba.core import cgutils, types
-from numba.extending import intrinsic, overload
 
+from flexarm._jit import njit, on_numba
 from flexarm._typing import FloatArray
 from flexarm.modal.shapes import LinkModes
 
@@ -392,51 +389,6 @@ def _borrow(a: np.ndarray) -> np.ndarray:
     return a
 
 
-@intrinsic
-def _stack_zeros(typingctx, rows, cols):  # pragma: no cover - compiled
-    table = types.Array(types.float64, 2, "C")
-
-    def codegen(context, builder, sig, args):
-        r, c = args
-        n = builder.mul(r, c)
-        data = builder.alloca(context.get_value_type(types.float64), size=n)
-        data.align = 64
-        cgutils.memset(builder, data, builder.mul(n, ir.Constant(n.type, 8)), 0)
-        out = context.make_array(table)(context, builder)
-        item = context.get_constant(types.intp, 8)
-        context.populate_array(
-            out,
-            data=data,
-            shape=[r, c],
-            strides=[builder.mul(c, item), item],
-            itemsize=item,
-            meminfo=None,
-        )
-        return out._getvalue()
-
-    return table(types.intp, types.intp), codegen
-
-
-@intrinsic
-def _no_refcount(typingctx, a):  # pragma: no cover - compiled
-    def codegen(context, builder, sig, args):
-        out = context.make_array(sig.args[0])(context, builder, value=args[0])
-        out.meminfo = cgutils.get_null_value(out.meminfo.type)
-        return out._getvalue()
-
-    return a(a), codegen
-
-
-@overload(_work_table, inline="always")
-def _ol_work_table(rows, cols):  # pragma: no cover - compiled
-    return lambda rows, cols: _stack_zeros(rows, cols)
-
-
-@overload(_borrow, inline="always")
-def _ol_borrow(a):  # pragma: no cover - compiled
-    return lambda a: _no_refcount(a)
-
-
 def _block(T: FloatArray, o: int) -> FloatArray:
     """``T[o:, o:]``: ``A[i, j]`` is ``T[o + i, o + j]``; compiled: a view, no counts.
 
@@ -448,36 +400,87 @@ def _block(T: FloatArray, o: int) -> FloatArray:
     return T[o:, o:]
 
 
-@intrinsic
-def _block_view(typingctx, T, o):  # pragma: no cover - compiled
-    table = types.Array(types.float64, 2, "C")
+def _install_extensions() -> None:  # pragma: no cover - compiled
+    """numba's compiled forms of :func:`_work_table`, :func:`_borrow` and
+    :func:`_block`: registered when numba comes in (:func:`flexarm._jit.on_numba`),
+    so that importing this module imports neither numba nor llvmlite."""
+    from llvmlite import ir
+    from numba.core import cgutils, types
+    from numba.extending import intrinsic, overload
 
-    def codegen(context, builder, sig, args):
-        t = context.make_array(sig.args[0])(context, builder, value=args[0])
-        r, c = cgutils.unpack_tuple(builder, t.shape, 2)
-        first = args[1]
-        data = builder.gep(t.data, [builder.add(builder.mul(first, c), first)])
-        out = context.make_array(table)(context, builder)
-        item = context.get_constant(types.intp, 8)
-        context.populate_array(
-            out,
-            data=data,
-            shape=[builder.sub(r, first), c],
-            strides=[builder.mul(c, item), item],
-            itemsize=item,
-            meminfo=None,
-        )
-        return out._getvalue()
+    @intrinsic
+    def _stack_zeros(typingctx, rows, cols):  # pragma: no cover - compiled
+        table = types.Array(types.float64, 2, "C")
 
-    return table(T, types.intp), codegen
+        def codegen(context, builder, sig, args):
+            r, c = args
+            n = builder.mul(r, c)
+            data = builder.alloca(context.get_value_type(types.float64), size=n)
+            data.align = 64
+            cgutils.memset(builder, data, builder.mul(n, ir.Constant(n.type, 8)), 0)
+            out = context.make_array(table)(context, builder)
+            item = context.get_constant(types.intp, 8)
+            context.populate_array(
+                out,
+                data=data,
+                shape=[r, c],
+                strides=[builder.mul(c, item), item],
+                itemsize=item,
+                meminfo=None,
+            )
+            return out._getvalue()
+
+        return table(types.intp, types.intp), codegen
+
+    @intrinsic
+    def _no_refcount(typingctx, a):  # pragma: no cover - compiled
+        def codegen(context, builder, sig, args):
+            out = context.make_array(sig.args[0])(context, builder, value=args[0])
+            out.meminfo = cgutils.get_null_value(out.meminfo.type)
+            return out._getvalue()
+
+        return a(a), codegen
+
+    @overload(_work_table, inline="always")
+    def _ol_work_table(rows, cols):  # pragma: no cover - compiled
+        return lambda rows, cols: _stack_zeros(rows, cols)
+
+    @overload(_borrow, inline="always")
+    def _ol_borrow(a):  # pragma: no cover - compiled
+        return lambda a: _no_refcount(a)
+
+    @intrinsic
+    def _block_view(typingctx, T, o):  # pragma: no cover - compiled
+        table = types.Array(types.float64, 2, "C")
+
+        def codegen(context, builder, sig, args):
+            t = context.make_array(sig.args[0])(context, builder, value=args[0])
+            r, c = cgutils.unpack_tuple(builder, t.shape, 2)
+            first = args[1]
+            data = builder.gep(t.data, [builder.add(builder.mul(first, c), first)])
+            out = context.make_array(table)(context, builder)
+            item = context.get_constant(types.intp, 8)
+            context.populate_array(
+                out,
+                data=data,
+                shape=[builder.sub(r, first), c],
+                strides=[builder.mul(c, item), item],
+                itemsize=item,
+                meminfo=None,
+            )
+            return out._getvalue()
+
+        return table(T, types.intp), codegen
+
+    @overload(_block, inline="always")
+    def _ol_block(T, o):  # pragma: no cover - compiled
+        return lambda T, o: _block_view(T, o)
 
 
-@overload(_block, inline="always")
-def _ol_block(T, o):  # pragma: no cover - compiled
-    return lambda T, o: _block_view(T, o)
+on_numba(_install_extensions)
 
 
-@numba.njit(cache=True, inline="always")
+@njit(cache=True, inline="always")
 def _modal_sum(rv, start, x, off, m):
     """``sum_j rv[start + j] x[off + j]`` over a link's ``m`` modes (``y_i(l_i)``)."""
     acc = 0.0
@@ -510,7 +513,7 @@ _JIT: dict[str, Any] = {
 }
 
 
-@numba.njit(cache=True, inline="always")
+@njit(cache=True, inline="always")
 def _re4(T, ra, c, xr, xi, zr, zi):
     """``Re(conj(A_c) x + conj(B_c) z)`` of column ``c`` of the work table ``T``,
     ``A`` in rows ``ra``, ``ra + 1``."""
@@ -518,7 +521,7 @@ def _re4(T, ra, c, xr, xi, zr, zi):
     return T[ra, c] * xr + T[ra + 1, c] * xi + T[N + _BR, c] * zr + T[N + _BI, c] * zi
 
 
-@numba.njit(**_JIT)
+@njit(**_JIT)
 def _assemble(q, qd, idx, rv, T, sel, want_h):
     """Add ``M`` (lower triangle only), ``h``, ``g`` into the work table ``T``.
 
@@ -795,7 +798,7 @@ def _assemble(q, qd, idx, rv, T, sel, want_h):
                 T[a, bb] += ga * T[N + _GPHI, bb]
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _mirror(M):
     """Copy the lower triangle of ``M`` (N, N) into the upper one, in place."""
     N = M.shape[0]
@@ -804,7 +807,7 @@ def _mirror(M):
             M[a, bb] = M[bb, a]
 
 
-@numba.njit(**_JIT)
+@njit(**_JIT)
 def _forces_rows(q, qd, u, idx, rv, T):
     """``b = Q u - h - D qd - K q - g`` (N,): the right side of ``M qdd = ...``.
 
@@ -830,7 +833,7 @@ def _forces_rows(q, qd, u, idx, rv, T):
         T[br, idx[coo + 2 * e] & _NN] -= rv[dv + e] * qd[idx[coo + 2 * e + 1] & _NN]
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _applied_forces(q, qd, u, h, g, params):
     """:func:`_forces_rows` of separate ``h``, ``g`` (N,), into a new array (N,)."""
     N = q.shape[0]
@@ -841,7 +844,7 @@ def _applied_forces(q, qd, u, h, g, params):
     return T[N + _B].copy()
 
 
-@numba.njit(**_JIT)
+@njit(**_JIT)
 def _solve_rows(T, free, out):
     """``out = qdd`` with ``M_ff qdd_f = b_f`` and ``qdd = 0`` on held coordinates.
 
@@ -938,7 +941,7 @@ def _solve_rows(T, free, out):
             out[k] = 0.0
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _solve_free(M, rhs, free):
     """:func:`_solve_rows` of ``M`` (N, N) and ``rhs`` (N,), into a new array (N,)."""
     N = rhs.shape[0]

@@ -10,13 +10,16 @@ files so that an edited kernel is never served stale from the disk cache.
 
 from __future__ import annotations
 
+import importlib
+import sys
 import types
 from functools import cache
 from typing import Any
 
-import numba
 import numpy as np
 
+from flexarm._aot import Entry
+from flexarm._jit import ensure_numba
 from flexarm.dynamics import _entry, _kernels
 from flexarm.dynamics._entry import forward_dynamics_into, model_terms
 from flexarm.dynamics._kernels import _applied_forces, _solve_free
@@ -30,7 +33,9 @@ __all__ = [
     "driven_dynamics",
     "driven_rhs",
     "energy_mass_matrix",
+    "entry",
     "hold_series",
+    "jit_function",
     "joint_forces",
     "kinetic_energies",
     "run_data",
@@ -226,7 +231,7 @@ def energy_mass_matrix(
     a, b, qd = _polarisation(N)
     cols = np.empty(qd.shape)
     cols[:] = q[:, None]
-    T = compiled(kernels)["kinetic_energies"](cols, qd, params)
+    T = entry(kernels, "kinetic_energies")(cols, qd, params)
     M = np.diag(2.0 * T[:N])
     M[a, b] = M[b, a] = T[N:] - T[a] - T[b]
     return M
@@ -261,6 +266,7 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
         __file__,
     )
     deps = tuple(dict.fromkeys(files))
+    numba = ensure_numba()
     glb = dict(globals())
     glb["forward_dynamics_into"] = kernels.forward_dynamics_into
     glb["model_terms"] = kernels.model_terms
@@ -284,3 +290,19 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
         "kinetic_energies": jit_cached(clone(kinetic_energies, glb, tag), depends=deps),
         "depends": deps,
     }
+
+
+@cache
+def entry(kernels: types.ModuleType, name: str) -> Any:
+    """``compiled(kernels)[name]`` as called from Python: an
+    :class:`~flexarm._aot.Entry`, built ahead of time when there is a build, for a
+    kernel module importable by its name (else the JIT's dispatcher)."""
+    if sys.modules.get(kernels.__name__) is not kernels:
+        return compiled(kernels)[name]
+    return Entry((__name__, "jit_function", kernels.__name__, name))
+
+
+def jit_function(kernels: str, name: str) -> Any:
+    """The numba dispatcher ``compiled(kernels)[name]`` of the kernel module named
+    ``kernels`` (the JIT path of :func:`entry`)."""
+    return compiled(importlib.import_module(kernels))[name]

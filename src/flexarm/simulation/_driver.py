@@ -41,9 +41,9 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
-import numba
 import numpy as np
 
+from flexarm._jit import njit
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm.simulation._base import (
     IntegrationResult,
@@ -137,7 +137,7 @@ def _advance(t, y, f, y_new, f_new, out, t_eval, i_next, stops, seg, data):
     return i_next, seg + 1, 0, 1
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def resume(state, out, t_eval, i_stop, y):  # pragma: no cover - compiled
     """Resume a run in a chunk: read its position, fill the samples at its time.
 
@@ -153,7 +153,7 @@ def resume(state, out, t_eval, i_stop, y):  # pragma: no cover - compiled
     )  # fmt: skip
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def store_state(
     state, t, h_abs, i_next, seg, nfev, n_acc, n_rej, status, n_t, t_end
 ):  # pragma: no cover - compiled
@@ -174,7 +174,7 @@ def store_state(
     state[7] = status
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def begin_step(t, h_abs, h_max, n_taken, max_steps, stops, seg):  # pragma: no cover
     """The start of a step from ``t`` [s]: the step budget, the stop ahead, the bounds.
 
@@ -195,7 +195,7 @@ def begin_step(t, h_abs, h_max, n_taken, max_steps, stops, seg):  # pragma: no c
     return 0, t_stop, h_abs, min_step, False
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def trial_step(t, h_abs, t_stop, min_step, nonfinite):  # pragma: no cover - compiled
     """``(status, t_new, h)``: a trial step of ``h_abs`` from ``t``, cut at ``t_stop``.
 
@@ -210,7 +210,7 @@ def trial_step(t, h_abs, t_stop, min_step, nonfinite):  # pragma: no cover - com
     return 0, t_new, t_new - t
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def all_finite(x):  # pragma: no cover - compiled
     """True if every entry of ``x`` is finite."""
     for v in x:
@@ -219,7 +219,7 @@ def all_finite(x):  # pragma: no cover - compiled
     return True
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def step_factor(error_norm, exponent, rejected):  # pragma: no cover - compiled
     """Classic step-size controller: the factor ``0.9 err^exponent`` for the next step.
 
@@ -237,7 +237,7 @@ def step_factor(error_norm, exponent, rejected):  # pragma: no cover - compiled
     return max(_MIN_FACTOR, factor)
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def fill_reached(out, t_eval, i_next, i_end, t, y):  # pragma: no cover - compiled
     """Copy ``y`` into the samples ``i_next.. < i_end`` with ``t_eval <= t``.
 
@@ -252,7 +252,7 @@ def fill_reached(out, t_eval, i_next, i_end, t, y):  # pragma: no cover - compil
     return i_next
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def exceeds(y, limit):  # pragma: no cover - compiled
     """True if any ``|y_k| > limit``."""
     for v in y:

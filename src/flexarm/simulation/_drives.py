@@ -301,7 +301,7 @@ def hold_torques(
     constrained equations (the held angles accelerated as the reference says, zero
     without one); zero on free joints.
     """
-    from flexarm.simulation._arm_rhs import compiled
+    from flexarm.simulation._arm_rhs import entry
 
     n = model.n_links
     n_t = t.size
@@ -311,7 +311,7 @@ def hold_torques(
         thdd = np.zeros((n, n_t))
     else:
         thdd = np.ascontiguousarray(reference_series(drive.reference, t)[2])
-    series = compiled(model.kernels)["hold_series"]
+    series = entry(model.kernels, "hold_series")
     return series(
         np.ascontiguousarray(q, dtype=float),
         np.ascontiguousarray(qd, dtype=float),

@@ -23,9 +23,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any, Literal
 
-import numba
-
-from flexarm._jit import _fingerprint, clone, jit_cached
+from flexarm._jit import _fingerprint, clone, ensure_numba, jit_cached, resolved
 
 __all__ = ["clone", "compile_around", "jit_cached"]  # clone, jit_cached: flexarm._jit
 
@@ -75,7 +73,8 @@ def compile_around(
     KeyError
         A name of ``names`` that ``namespace`` does not hold.
     """
-    glb = dict(namespace)
+    numba = ensure_numba()
+    glb = {name: resolved(value) for name, value in namespace.items()}
     glb["_rhs"] = rhs
     suffix = getattr(rhs, "__name__", "rhs")
     sources = {name: namespace[name] for name in names}

@@ -29,9 +29,9 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-import numba
 import numpy as np
 
+from flexarm._jit import njit
 from flexarm._typing import FloatArray
 
 __all__ = [
@@ -103,7 +103,7 @@ def constant_reference(theta: FloatArray) -> ReferenceData:
     )
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def reference_into(t, data, theta, theta_dot, theta_ddot):
     """Write ``theta_ref(t)`` [rad] and its two rates into the given arrays.
 
@@ -163,7 +163,7 @@ def reference_into(t, data, theta, theta_dot, theta_ddot):
         theta_ddot[i] = d * sdd / (T * T)
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def reference_at(t, data):
     """``(theta, theta_dot, theta_ddot)`` of the reference at time ``t``.
 
@@ -185,7 +185,7 @@ def reference_at(t, data):
     return theta, theta_dot, theta_ddot
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def reference_samples(t, data):
     """The reference at every time of ``t``: ``out[0]`` angles [rad], ``out[1]``
     rates [rad/s], ``out[2]`` accelerations [rad/s^2]; shape (3, n, len(t)).

@@ -39,9 +39,9 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-import numba
 import numpy as np
 
+from flexarm._jit import njit
 from flexarm._typing import FloatArray
 from flexarm.simulation import _driver
 from flexarm.simulation._driver import (  # compiled per rhs (compile_around)
@@ -312,7 +312,7 @@ def _rhs(t, y, seg, data, out):  # pragma: no cover - placeholder, replaced per 
     raise NotImplementedError
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _frame_step(t_new, h, y_new, f_new, data):  # pragma: no cover - compiled
     """The frame hook after an accepted step ``h`` to ``t_new`` (none: a no-op).
 
@@ -323,13 +323,13 @@ def _frame_step(t_new, h, y_new, f_new, data):  # pragma: no cover - compiled
     """
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _frame_end(h, y_end, data):  # pragma: no cover - compiled
     """The frame hook of an accepted step ``h``: ``y_end``, a copy of its end state,
     mapped into the next step's frame for the divergence check (none: a no-op)."""
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _frame_sample(out, i, tau, data):  # pragma: no cover - compiled
     """The frame hook of the dense sample ``out[i]``, ``tau`` [s] past its step's
     start (none: a no-op; see :func:`_frame_step`)."""

@@ -6,16 +6,21 @@ that the high assumed modes bring, the explicit DOP853
 (:mod:`flexarm.simulation.modal`, for held shafts: undamped, or damped at tight
 tolerances);
 :func:`choose_method` picks one from the linearised spectrum of the arm,
-:func:`arm_integrator` compiles (and caches) it around the arm's right-hand side.
+:func:`arm_integrator` compiles (and caches) it around the arm's right-hand side,
+or loads the step built ahead of time (:mod:`flexarm._aot`).
 """
 
 from __future__ import annotations
 
+import importlib
 import math
+import sys
+from functools import cache
 from typing import Any
 
 import numpy as np
 
+from flexarm._aot import Entry
 from flexarm._typing import FloatArray
 from flexarm.exceptions import ParameterError
 from flexarm.simulation._driver import Integrator
@@ -61,7 +66,6 @@ def arm_integrator(
         (without a reference or a servo) only.
     """
     from flexarm.dynamics import _entry
-    from flexarm.simulation import _arm_rhs
 
     if method == "modal":
         if driven:
@@ -73,16 +77,43 @@ def arm_integrator(
 
         return modal_integrator()  # type: ignore[return-value]
 
-    fns = _arm_rhs.compiled(_entry if kernels is None else kernels)
-    rhs = fns["driven_rhs" if driven else "arm_rhs"]
+    return _arm_integrator(method, _entry if kernels is None else kernels, driven)
+
+
+@cache
+def _arm_integrator(method: str, kernels: Any, driven: bool) -> Integrator:
+    """:func:`arm_integrator` of DOP853 or Radau: its step an
+    :class:`~flexarm._aot.Entry`, built ahead of time when there is a build (the
+    JIT's :func:`jit_step` else) for a kernel module importable by its name."""
+    drive = "driven" if driven else "plain"
+    if method == "radau":
+        from flexarm.simulation.radau import RadauIntegrator as cls
+    else:
+        from flexarm.simulation.dop853 import Dop853Integrator as cls
+    if sys.modules.get(kernels.__name__) is not kernels:  # not importable: JIT only
+        return cls(jit_step(method, kernels, drive))
+    return cls(Entry((__name__, "jit_step", method, kernels.__name__, drive)))
+
+
+def jit_step(method: str, kernels: Any, drive: str) -> Any:
+    """The numba dispatcher of the step of DOP853 or Radau (``method``) around the
+    arm's right-hand side of ``kernels`` (a module or its name), ``drive``
+    ``"driven"`` (held shafts along a reference, servo loops) or ``"plain"``:
+    compiled, or loaded from numba's cache."""
+    from flexarm.simulation import _arm_rhs
+
+    if isinstance(kernels, str):
+        kernels = importlib.import_module(kernels)
+    fns = _arm_rhs.compiled(kernels)
+    rhs = fns["driven_rhs" if drive == "driven" else "arm_rhs"]
     deps = fns["depends"]
     if method == "radau":
         from flexarm.simulation.radau import make_radau
 
-        return make_radau(rhs, cache=True, depends=deps)
+        return make_radau(rhs, cache=True, depends=deps)._step
     from flexarm.simulation.dop853 import make_integrator
 
-    return make_integrator(rhs, cache=True, depends=deps)
+    return make_integrator(rhs, cache=True, depends=deps)._step
 
 
 def choose_method(

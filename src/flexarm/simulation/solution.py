@@ -357,11 +357,11 @@ class Solution:
     @cached_property
     def kinetic_energy(self) -> FloatArray:
         """``T = 1/2 qd^T M(q) qd`` [J], shape (n_t,) (MODEL.md §4)."""
-        from flexarm.simulation._arm_rhs import compiled
+        from flexarm.simulation._arm_rhs import entry
 
         if self.t.size == 0:
             return np.zeros(0)
-        energies = compiled(self.model.kernels)["kinetic_energies"]
+        energies = entry(self.model.kernels, "kinetic_energies")
         return energies(
             np.ascontiguousarray(self.q),
             np.ascontiguousarray(self.qd),
