@@ -106,19 +106,20 @@ def bench_start(cold: bool = True) -> list[str]:
         lines.append(
             f"  flexarm simulate, 10 s, warm cache: {t_sim:.3f} s (goal <= "
             f"{GOAL_SIMULATE} s {_mark(t_sim, GOAL_SIMULATE)}; "
-            f"{t_sim - floor_nb:+.3f} s over importing numpy and numba)"
+            f"{t_sim - floor_np:+.3f} s over importing numpy: kernels built ahead "
+            f"of time, no numba)"
         )
         t_paper = _median(paper, env)
         lines.append(
             f"  ... the paper's scenario, held shafts: {t_paper:.3f} s "
-            f"({t_paper - floor_nb:+.3f} s over importing numpy and numba)"
+            f"({t_paper - floor_np:+.3f} s over importing numpy)"
         )
         jit_only = {**env, "FLEXARM_AOT": "0"}
         t_jit = _median(simulate, jit_only)
         lines.append(
             f"  ... JIT only (FLEXARM_AOT=0, numba imported): {t_jit:.3f} s "
             f"({t_jit - floor_nb:+.3f} s over importing numpy and numba; "
-            f"built ahead of time {t_sim / t_jit:.2f}x of it)"
+            f"the built kernels take {t_sim / t_jit:.2f}x of it)"
         )
         if cold:
             cache = Path(tmp) / "empty-cache"

@@ -222,8 +222,8 @@ def test_without_pycc_a_build_fails_softly(
 
 
 def _simulations(out: Path) -> str:
-    """A script: the four runs (held, free; DOP853, Radau), their samples into
-    ``out`` (npz), and whether it imported numba."""
+    """A script: the twelve runs (undamped, damped; held, free; DOP853, Radau,
+    modal), their samples into ``out`` (npz), and whether it imported numba."""
     return (
         "import sys, numpy as np\n"
         "from flexarm.dynamics import assemble_model\n"
@@ -234,7 +234,7 @@ def _simulations(out: Path) -> str:
         "    arm = tekweme_two_link(stiffness=150.0)\n"
         "    model = assemble_model(arm, damping=damping)\n"
         "    for shafts in ('held', 'free'):\n"
-        "        for method in ('dop853', 'radau'):\n"
+        "        for method in ('dop853', 'radau', 'modal'):\n"
         "            sol = simulate(model, 0.5, shafts=shafts, method=method,\n"
         "                           scenario='paper', sample_rate=200.0)\n"
         "            key = f'{damping}-{shafts}-{method}'\n"
@@ -271,7 +271,7 @@ def test_simulations_with_built_modules_are_the_jits_bit_for_bit(
     jit = np.load(tmp_path / "jit.npz")
     aot = np.load(tmp_path / "aot.npz")
     assert sorted(jit.files) == sorted(aot.files)
-    assert len(jit.files) == 8
+    assert len(jit.files) == 12
     for name in jit.files:
         assert jit[name].shape == aot[name].shape
         assert jit[name].shape[0] > 10

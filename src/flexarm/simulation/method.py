@@ -85,14 +85,15 @@ def _arm_integrator(method: str, kernels: Any, driven: bool) -> Integrator:
     """:func:`arm_integrator` of DOP853 or Radau: its step an
     :class:`~flexarm._aot.Entry`, built ahead of time when there is a build (the
     JIT's :func:`jit_step` else) for a kernel module importable by its name."""
+    from flexarm.simulation.dop853 import Dop853Integrator
+    from flexarm.simulation.radau import RadauIntegrator
+
     drive = "driven" if driven else "plain"
-    if method == "radau":
-        from flexarm.simulation.radau import RadauIntegrator as cls
-    else:
-        from flexarm.simulation.dop853 import Dop853Integrator as cls
-    if sys.modules.get(kernels.__name__) is not kernels:  # not importable: JIT only
+    cls: type[Integrator] = RadauIntegrator if method == "radau" else Dop853Integrator
+    name = getattr(kernels, "__name__", "")
+    if sys.modules.get(name) is not kernels:  # not importable: JIT only
         return cls(jit_step(method, kernels, drive))
-    return cls(Entry((__name__, "jit_step", method, kernels.__name__, drive)))
+    return cls(Entry((__name__, "jit_step", method, name, drive)))
 
 
 def jit_step(method: str, kernels: Any, drive: str) -> Any:

@@ -54,6 +54,7 @@ from typing import Any
 
 import numpy as np
 
+from flexarm._aot import Entry
 from flexarm._typing import ArrayLike, FloatArray
 from flexarm.simulation import _arm_rhs
 from flexarm.simulation._arm_rhs import _torque_into
@@ -562,8 +563,23 @@ def modal_data(data: tuple[Any, ...], basis: ModalBasis, t0: float) -> tuple[Any
 
 
 def modal_integrator() -> ModalIntegrator:
-    """The compiled, disk-cached modal integrator of the arm (plain drive only)."""
+    """The compiled, disk-cached modal integrator of the arm (plain drive only): its
+    DOP853 step built ahead of time when there is a build (:mod:`flexarm._aot`)."""
+    from flexarm.simulation.dop853 import Dop853Integrator
+
+    return ModalIntegrator(Dop853Integrator(_step_entry()))
+
+
+@cache
+def _step_entry() -> Entry:
+    """The step of :func:`modal_integrator` (:func:`jit_step` on the JIT path)."""
+    return Entry((__name__, "jit_step"))
+
+
+def jit_step() -> Any:
+    """The numba dispatcher of the modal integrator's DOP853 step (compiled, or
+    loaded from numba's cache)."""
     from flexarm.simulation.dop853 import make_integrator
 
     rhs, frame, deps = _compiled()
-    return ModalIntegrator(make_integrator(rhs, cache=True, depends=deps, frame=frame))
+    return make_integrator(rhs, cache=True, depends=deps, frame=frame)._step
