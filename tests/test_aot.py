@@ -223,16 +223,19 @@ def test_without_pycc_a_build_fails_softly(
 
 def _simulations(out: Path) -> str:
     """A script: the twelve runs (undamped, damped; held, free; DOP853, Radau,
-    modal), their samples into ``out`` (npz), and whether it imported numba."""
+    modal), their samples into ``out`` (npz), and whether it imported numba (the
+    link modes as Python: compiled, they would import it)."""
     return (
         "import sys, numpy as np\n"
+        "from flexarm._jit import interpreted\n"
         "from flexarm.dynamics import assemble_model\n"
         "from flexarm.io.preset_arms import tekweme_two_link\n"
         "from flexarm.simulation import simulate\n"
         "res = {}\n"
         "for damping in ('none', 'paper'):\n"
         "    arm = tekweme_two_link(stiffness=150.0)\n"
-        "    model = assemble_model(arm, damping=damping)\n"
+        "    with interpreted():  # the link modes as Python, as the commands\n"
+        "        model = assemble_model(arm, damping=damping)\n"
         "    for shafts in ('held', 'free'):\n"
         "        for method in ('dop853', 'radau', 'modal'):\n"
         "            sol = simulate(model, 0.5, shafts=shafts, method=method,\n"

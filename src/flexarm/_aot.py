@@ -49,7 +49,15 @@ import numpy as np
 
 from flexarm._kernel_cache import cache_dir, cache_root
 
-__all__ = ["SOURCE_DIRS", "Entry", "aot_dir", "build_pending", "enabled"]
+__all__ = [
+    "SOURCE_DIRS",
+    "Entry",
+    "aot_dir",
+    "build_pending",
+    "dispatcher_of",
+    "enabled",
+    "type_key",
+]
 
 _PACKAGE = Path(__file__).resolve().parent
 #: flexarm's compiled code: every ``.py`` file in these (relative to the package),
@@ -81,7 +89,9 @@ def _numba_version() -> str:
     numba is not installed."""
     if "numba" in sys.modules:
         return str(sys.modules["numba"].__version__)
-    spec = importlib.util.find_spec("numba")
+    # on the path, not through the meta path: flexarm._kernel_cache's finder would
+    # take its one-shot configuration hook off for this look-up
+    spec = importlib.machinery.PathFinder.find_spec("numba")
     if spec is None or spec.origin is None:
         return "none"
     text = ""
@@ -193,6 +203,7 @@ class Entry:
 
     def __init__(self, recipe: tuple[str, ...]) -> None:
         self.recipe = recipe
+        self._lock = threading.Lock()  # runs in threads (simulate_many)
         self._dispatcher: Any = None
         self._built: dict[Any, Any] = {}
         self._asked: set[Any] = set()
@@ -201,14 +212,18 @@ class Entry:
     def dispatcher(self) -> Any:
         """The JIT's numba dispatcher (made, or loaded from numba's cache, once)."""
         if self._dispatcher is None:
-            self._dispatcher = resolve(self.recipe)
+            with self._lock:
+                if self._dispatcher is None:
+                    self._dispatcher = resolve(self.recipe)
         return self._dispatcher
 
     def __call__(self, *args: Any) -> Any:
         key = type_key(args)
         if key is not None:
             if key not in self._built:
-                self._built[key] = _load(self.recipe, key)
+                with self._lock:
+                    if key not in self._built:
+                        self._built[key] = _load(self.recipe, key)
             built = self._built[key]
             if built is not None:
                 return built(*args)
@@ -226,6 +241,14 @@ def resolve(recipe: tuple[str, ...]) -> Any:
     """The dispatcher of a recipe (:class:`Entry`)."""
     module, function, *arguments = recipe
     return getattr(importlib.import_module(module), function)(*arguments)
+
+
+def dispatcher_of(module: str, name: str) -> Any:
+    """The dispatcher of the module-level compiled function ``module.name`` (a
+    recipe for :class:`Entry`: ``("flexarm._aot", "dispatcher_of", module, name)``)."""
+    from flexarm._jit import resolved
+
+    return resolved(getattr(importlib.import_module(module), name))
 
 
 def _name(recipe: tuple[str, ...], key: tuple[Any, ...]) -> str:

@@ -31,7 +31,7 @@ from flexarm.exceptions import ParameterError
 from flexarm.simulation._reference import (
     ReferenceData,
     constant_reference,
-    reference_samples,
+    reference_samples_entry,
 )
 
 __all__ = [
@@ -265,7 +265,7 @@ def resolve_drive(
 
 def reference_series(ref: ReferenceData, t: FloatArray) -> tuple[FloatArray, ...]:
     """``(theta, theta_dot, theta_ddot)`` of ``ref`` at times ``t``, (n, n_t) each."""
-    out = reference_samples(np.ascontiguousarray(t, dtype=np.float64), ref)
+    out = reference_samples_entry(np.ascontiguousarray(t, dtype=np.float64), ref)
     return out[0], out[1], out[2]
 
 

@@ -31,6 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from flexarm._aot import Entry
 from flexarm._jit import njit
 from flexarm._typing import FloatArray
 
@@ -40,8 +41,10 @@ __all__ = [
     "ReferenceData",
     "constant_reference",
     "reference_at",
+    "reference_at_entry",
     "reference_into",
     "reference_samples",
+    "reference_samples_entry",
 ]
 
 #: ``ReferenceData.kind`` of an exactly piecewise-quadratic reference (bang-bang).
@@ -209,3 +212,11 @@ def reference_samples(t, data):
             out[1, i, k] = theta_dot[i]
             out[2, i, k] = theta_ddot[i]
     return out
+
+
+#: :func:`reference_at` and :func:`reference_samples` as called from Python: built
+#: ahead of time when there is a build (:mod:`flexarm._aot`), else the JIT's.
+reference_at_entry = Entry(("flexarm._aot", "dispatcher_of", __name__, "reference_at"))
+reference_samples_entry = Entry(
+    ("flexarm._aot", "dispatcher_of", __name__, "reference_samples")
+)

@@ -20,7 +20,7 @@ from flexarm._validate import finite_vector, positive, sample_count
 from flexarm.exceptions import ParameterError
 from flexarm.simulation._base import SampleGrid, check_budget
 from flexarm.simulation._drives import Drive, held_flags, resolve_drive
-from flexarm.simulation._reference import reference_at
+from flexarm.simulation._reference import reference_at_entry
 from flexarm.simulation.inputs import TorqueFunction, TorqueTable, as_torque
 from flexarm.simulation.method import check_method
 from flexarm.simulation.progress import ProgressBar
@@ -220,7 +220,7 @@ def plan_run(
     y0, label = _initial_state(model, q0, qd0, scenario, free)
     if drive.reference is not None and not np.all(free[:n]):
         # held shafts start on their reference
-        th0, thd0, _ = reference_at(0.0, drive.reference)
+        th0, thd0, _ = reference_at_entry(0.0, drive.reference)
         fixed = np.flatnonzero(~free[:n])
         if q0 is not None and np.any(np.abs(y0[fixed] - th0[fixed]) > 1e-12):
             raise ParameterError(
