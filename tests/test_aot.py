@@ -108,6 +108,24 @@ def test_the_simulate_path_imports_no_numba() -> None:
     assert run.stdout.split()[-1] == "[]"
 
 
+def test_looking_up_numba_keeps_the_cache_configuration_hook() -> None:
+    # numba's version is read without importing it; numba imported afterwards is
+    # still configured for flexarm's cache (flexarm._kernel_cache's import hook)
+    code = (
+        "import flexarm, flexarm._aot as a\n"
+        "print(a._numba_version())\n"
+        "import numba\n"
+        "print(numba.__version__, getattr(numba, '_flexarm_configured', False))\n"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True,
+        env={**os.environ, "PYTHONPATH": str(SRC)},
+    )  # fmt: skip
+    looked_up, version, configured = run.stdout.split()
+    assert looked_up == version
+    assert configured == "True"
+
+
 def test_off_when_disabled_or_left_to_numba(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("FLEXARM_CACHE_DIR", "/tmp/x")
     monkeypatch.setenv("FLEXARM_AOT", "0")
