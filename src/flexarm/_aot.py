@@ -408,7 +408,7 @@ def _build_request(directory: Path, request: Path) -> Path | None:
 
     try:
         name, recipe, signature = pickle.loads(request.read_bytes())
-    except Exception:  # noqa: BLE001 - unreadable (a class of __main__, a torn file)
+    except Exception:  # unreadable: a class of __main__, a torn file
         with contextlib.suppress(OSError):
             request.unlink()
         return None
