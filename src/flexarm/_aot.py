@@ -276,7 +276,7 @@ def _load(recipe: tuple[str, ...], key: tuple[Any, ...]) -> Any:
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
         function = module.entry
-    except Exception:
+    except Exception:  # a corrupt or foreign file: the JIT instead
         with contextlib.suppress(OSError):
             path.unlink()
         return None
@@ -416,7 +416,7 @@ def _build_request(directory: Path, request: Path) -> Path | None:
     try:
         if not target.exists():
             _compile(name, resolve(recipe).py_func, signature, target)
-    except Exception:
+    except Exception:  # noted; the JIT keeps serving the entry
         (directory / f"{name}.failed").write_text(traceback.format_exc())
         target = None  # type: ignore[assignment]
     with contextlib.suppress(OSError):
