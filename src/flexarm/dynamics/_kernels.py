@@ -206,15 +206,26 @@ class KernelParams(NamedTuple):
         """``D`` [N s/m], shape (N, N)."""
         return self._matrix(int(self.ints[_NNZ_K]), int(self.ints[_NNZ_D]), _DVAL)
 
+    def _diagonal(self, first: int, count: int, val: int) -> FloatArray:
+        """The diagonal (N,) of :meth:`_matrix`'s matrix, without the matrix."""
+        out = np.zeros(self.n_q)
+        start = int(self.ints[_COO]) + 2 * first
+        rc = self.ints[start : start + 2 * count].reshape(count, 2)
+        v0 = int(self.ints[val])
+        on = rc[:, 0] == rc[:, 1]
+        out[rc[on, 0]] = self.real[v0 : v0 + count][on]
+        return out
+
     @property
     def stiffness_diag(self) -> FloatArray:
-        """Diagonal of ``K`` [N/m], shape (N,); zero on the joint rows."""
-        return np.diag(self.stiffness_matrix).copy()
+        """Diagonal of ``K`` [N/m], shape (N,), a new array; zero on the joint rows."""
+        return self._diagonal(0, int(self.ints[_NNZ_K]), _KVAL)
 
     @property
     def damping_diag(self) -> FloatArray:
-        """Diagonal of ``D`` [N s/m], shape (N,); zero on the joint rows."""
-        return np.diag(self.damping_matrix).copy()
+        """Diagonal of ``D`` [N s/m], shape (N,), a new array; zero on the joint
+        rows."""
+        return self._diagonal(int(self.ints[_NNZ_K]), int(self.ints[_NNZ_D]), _DVAL)
 
     def arm_scalars(self) -> tuple[float, float, float]:
         """``(m_p [kg], J_p [kg m^2], gravity [m/s^2])``."""

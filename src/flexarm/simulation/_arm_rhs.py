@@ -209,9 +209,16 @@ def kinetic_energies(q, qd, params):  # pragma: no cover - compiled
 
 
 def energy_mass_matrix(
-    q: np.ndarray, params: Any, kernels: types.ModuleType = _entry
+    q: np.ndarray,
+    params: Any,
+    kernels: types.ModuleType = _entry,
+    rows: np.ndarray | None = None,
 ) -> np.ndarray:
     """``M(q)`` [kg m^2, ...], shape (N, N), from the run's kinetic-energy kernel.
+
+    ``rows`` (k,), indices of coordinates: only the block ``M[rows][:, rows]`` (k,
+    k), the same entries at the cost of its ``k (k + 1) / 2`` energies (the free
+    block, which is all ``choose_method`` and the modal basis read).
 
     By polarisation of ``T(qd) = 1/2 qd^T M(q) qd`` (:func:`kinetic_energies`,
     MODEL.md §4): ``M_aa = 2 T(e_a)``, ``M_ab = T(e_a + e_b) - T(e_a) - T(e_b)``,
@@ -223,22 +230,28 @@ def energy_mass_matrix(
     """
     q = np.asarray(q, dtype=float)
     N = q.size
-    a, b, qd = _polarisation(N)
+    block = tuple(range(N)) if rows is None else tuple(int(r) for r in rows)
+    k = len(block)
+    a, b, qd = _polarisation(N, block)
     cols = np.empty(qd.shape)
     cols[:] = q[:, None]
     T = compiled(kernels)["kinetic_energies"](cols, qd, params)
-    M = np.diag(2.0 * T[:N])
-    M[a, b] = M[b, a] = T[N:] - T[a] - T[b]
+    M = np.diag(2.0 * T[:k])
+    M[a, b] = M[b, a] = T[k:] - T[a] - T[b]
     return M
 
 
 @cache
-def _polarisation(N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(a, b, qd)`` of :func:`energy_mass_matrix`: the pairs ``a < b`` and the
-    rates (N, N + N (N - 1) / 2), ``e_a`` then ``e_a + e_b``; shared, not to be
-    written (a read-only array would be another type to the compiled kernel)."""
-    a, b = np.triu_indices(N, 1)
-    eye = np.eye(N)
+def _polarisation(
+    N: int, rows: tuple[int, ...]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(a, b, qd)`` of :func:`energy_mass_matrix` for the block ``rows`` (k of
+    the N coordinates): the pairs ``a < b`` of the block and the rates (N, k + k (k
+    - 1) / 2), ``e_a`` then ``e_a + e_b``; shared, not to be written (a read-only
+    array would be another type to the compiled kernel)."""
+    k = len(rows)
+    a, b = np.triu_indices(k, 1)
+    eye = np.eye(N)[:, list(rows)]
     return a, b, np.ascontiguousarray(np.hstack([eye, eye[:, a] + eye[:, b]]))
 
 

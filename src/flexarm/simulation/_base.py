@@ -176,11 +176,20 @@ class SampleGrid:
 
     def first(self) -> float:
         """The first sample time [s]."""
-        return float(self.block(0, 1)[0])
+        return self._time(0)
 
     def last(self) -> float:
         """The last sample time [s]."""
-        return float(self.block(self.size - 1, self.size)[0])
+        return self._time(self.size - 1)
+
+    def _time(self, i: int) -> float:
+        """Sample ``i``'s time [s], the value :meth:`block` gives (no array: a run
+        probes its first and last times)."""
+        if self._times is not None:
+            return float(self._times[i])
+        if i >= self.n_uniform and self.end is not None:
+            return float(self.end)
+        return i / self.rate  # float division, as np.arange(n) / rate
 
 
 class RunSetup(NamedTuple):
@@ -221,9 +230,9 @@ def prepare_run(
     y = np.array(y0, dtype=np.float64).ravel()
     if te.size == 0:
         raise ParameterError("`t_eval` must hold at least one time")
-    if not np.all(np.isfinite(te)) or np.any(np.diff(te) < 0):
+    if not (np.isfinite(te).all() and (te[1:] >= te[:-1]).all()):
         raise ParameterError("`t_eval` must be finite and non-decreasing")
-    if not np.all(np.isfinite(y)):
+    if not np.isfinite(y).all():
         raise ParameterError("`y0` must be finite")
     t0, t1 = (float(te[0]), float(te[-1])) if t_span is None else map(float, t_span)
     if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
@@ -237,7 +246,7 @@ def prepare_run(
         raise ParameterError(
             "`stops` must be strictly increasing and strictly inside `t_span`"
         )
-    stops_all = np.ascontiguousarray(np.append(st, t1))
+    stops_all = np.concatenate((st, (t1,)))
     h_max = float(max_step)
     if not h_max > 0.0:
         raise ParameterError(f"`max_step` must be > 0; got {h_max:g}")

@@ -384,7 +384,8 @@ class Integrator:
         size = min(size, n_t)
         # a block's buffer holds one sample more: the first of the next block, so
         # that a step decides on its dense output exactly as in one block
-        buffer = np.full((size + (size < n_t), n), np.nan)
+        # (each block's rows are set to NaN before it is filled)
+        buffer = np.empty((size + (size < n_t), n))
         ws = self._workspace(n)
         t_start = time.perf_counter()
         self._step(
@@ -393,7 +394,9 @@ class Integrator:
             data, *ws,
         )  # fmt: skip
         k = max(1, min(int(n_chunks), n_t))
-        bounds = np.linspace(0, n_t, k + 1).round().astype(np.int64)[1:]
+        bounds = (
+            [n_t] if k == 1 else np.linspace(0, n_t, k + 1).round().astype(np.int64)[1:]
+        )
         quantum = [_FIRST_QUANTUM]
         te = buffer[:0, 0]
         out = buffer[:0]

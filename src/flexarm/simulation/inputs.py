@@ -106,8 +106,11 @@ class TorqueTable:
         """Torques at times ``t`` [N m], shape (len(t), n), right-continuous."""
         tt = np.asarray(t, dtype=float).ravel()
         k = self.times.size
-        i = np.searchsorted(self.times, tt, side="right") - 1
         out = np.empty((tt.size, self.n_joints))
+        if k == 1:  # a constant (zero torque, n constants): no search, no masks
+            out[:] = self.values[0]
+            return out
+        i = np.searchsorted(self.times, tt, side="right") - 1
         before = i < 0
         after = i >= k - 1
         inner = ~(before | after)

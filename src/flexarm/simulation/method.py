@@ -12,13 +12,16 @@ tolerances);
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from flexarm._typing import FloatArray
 from flexarm.exceptions import ParameterError
 from flexarm.simulation._driver import Integrator
+
+if TYPE_CHECKING:
+    from flexarm.simulation.modal import ModalBasis
 
 __all__ = ["METHODS", "arm_integrator", "check_method", "choose_method"]
 
@@ -147,47 +150,82 @@ def choose_method(
     str
         ``"radau"``, ``"dop853"`` or ``"modal"``.
     """
+    return _choose_with_basis(model, free, q0, duration, rtol, kp, kd)[0]
+
+
+def _choose_with_basis(
+    model: Any,
+    free: np.ndarray,
+    q0: FloatArray,
+    duration: float,
+    rtol: float,
+    kp: FloatArray | None = None,
+    kd: FloatArray | None = None,
+) -> tuple[str, ModalBasis | None]:
+    """:func:`choose_method`'s method, and the modal basis it built to decide.
+
+    The basis (:func:`flexarm.simulation.modal.modal_basis` of ``free``, ``q0``,
+    with the damping in its flow) when it picks ``"modal"`` on a damped arm, else
+    None: ``simulate`` hands it to the modal integrator, which would build the same
+    basis again.
+    """
     idx = np.flatnonzero(free)
     if idx.size == 0:
-        return "dop853"
+        return "dop853", None
+    A = _linearisation(model, idx, q0, kp, kd)
+    if A is None:
+        return "dop853", None  # the run itself reports the failure
+    lam = np.linalg.eigvals(A)
+    w = np.abs(lam)
+    w_max = float(w.max())
+    if not math.isfinite(w_max) or w_max == 0.0:
+        return "dop853", None
+    decay = -lam.real[w >= 0.25 * w_max] * float(duration)
+    rigid = bool((w <= 1e-9 * w_max).any())
+    if (decay > 4.0 * math.log(1.0 / rtol)).all():
+        tight = rtol <= _MODAL_DAMPED_RTOL and kp is None and kd is None
+        if tight and not rigid:
+            basis = _damped_flow(model, free, q0)
+            if basis is not None:
+                return "modal", basis
+        return "radau", None
+    light = bool((-lam.real <= 0.01 * w).all())
+    return ("modal" if light and not rigid else "dop853"), None
+
+
+def _linearisation(
+    model: Any,
+    idx: np.ndarray,
+    q0: FloatArray,
+    kp: FloatArray | None,
+    kd: FloatArray | None,
+) -> FloatArray | None:
+    """``[[0, I], [-M^-1 K, -M^-1 D]]`` (2 nf, 2 nf) on the free coordinates ``idx``
+    (nf,) about ``q0``, the servo gains added to the joint rows of ``K``, ``D``
+    (MODEL.md §7); None if ``M_ff`` is singular or the matrix is not finite."""
     p = model.kernel_params
-    M = _mass_matrix(model, np.asarray(q0, dtype=float))
-    n_f = idx.size
-    stiff = np.array(p.stiffness_diag, dtype=float)  # own copies: kp, kd go in
-    damp = np.array(p.damping_diag, dtype=float)
     n = model.n_links
+    M = _mass_matrix(model, np.asarray(q0, dtype=float), idx)
+    n_f = idx.size
+    # the free entries of the diagonals (new arrays: kp, kd go in)
+    stiff = p.stiffness_diag[idx]
+    damp = p.damping_diag[idx]
+    joints = idx < n
     if kp is not None:
-        stiff[:n] += np.asarray(kp, dtype=float)
+        stiff[joints] += np.asarray(kp, dtype=float)[idx[joints]]
     if kd is not None:
-        damp[:n] += np.asarray(kd, dtype=float)
+        damp[joints] += np.asarray(kd, dtype=float)[idx[joints]]
     A = np.zeros((2 * n_f, 2 * n_f))
     A[:n_f, n_f:] = np.eye(n_f)
     try:
         with np.errstate(all="ignore"):
             # K and D are diagonal (MODEL.md §4): M_ff^-1 K_ff scales the columns
-            inv = np.linalg.inv(M[np.ix_(idx, idx)])
-            A[n_f:, :n_f] = -inv * stiff[idx]
-            A[n_f:, n_f:] = -inv * damp[idx]
+            inv = np.linalg.inv(M)
+            A[n_f:, :n_f] = -inv * stiff
+            A[n_f:, n_f:] = -inv * damp
     except np.linalg.LinAlgError:
-        return "dop853"  # a singular mass matrix: the run itself reports the failure
-    if not np.isfinite(A).all():
-        return "dop853"  # a non-finite model: likewise
-    lam = np.linalg.eigvals(A)
-    w = np.abs(lam)
-    w_max = float(w.max())
-    if not math.isfinite(w_max) or w_max == 0.0:
-        return "dop853"
-    decay = -lam.real[w >= 0.25 * w_max] * float(duration)
-    rigid = bool((w <= 1e-9 * w_max).any())
-    if (decay > 4.0 * math.log(1.0 / rtol)).all():
-        tight = rtol <= _MODAL_DAMPED_RTOL and kp is None and kd is None
-        return (
-            "modal"
-            if tight and not rigid and _damped_flow(model, free, q0)
-            else "radau"
-        )
-    light = bool((-lam.real <= 0.01 * w).all())
-    return "modal" if light and not rigid else "dop853"
+        return None
+    return A if np.isfinite(A).all() else None
 
 
 #: ``method="auto"`` takes the modal integrator with the damping in its flow instead
@@ -197,18 +235,19 @@ def choose_method(
 _MODAL_DAMPED_RTOL = 1e-9
 
 
-def _damped_flow(model: Any, free: np.ndarray, q0: FloatArray) -> bool:
-    """True if the modal integrator carries the arm's damping in its exact flow
-    (:func:`flexarm.simulation.modal.modal_basis`: well-conditioned eigenvectors)."""
+def _damped_flow(model: Any, free: np.ndarray, q0: FloatArray) -> ModalBasis | None:
+    """The modal basis of the run if it carries the arm's damping in its exact flow
+    (:func:`flexarm.simulation.modal.modal_basis`: well-conditioned eigenvectors),
+    else None."""
     from flexarm.simulation.modal import modal_basis
 
     basis = modal_basis(model.kernel_params, free, q0, model.n_links)
-    return basis.damped
+    return basis if basis.damped else None
 
 
-def _mass_matrix(model: Any, q: FloatArray) -> FloatArray:
-    """``M(q)`` (N, N) of ``model`` from the run's kinetic-energy kernel
-    (:func:`flexarm.simulation._arm_rhs.energy_mass_matrix`)."""
+def _mass_matrix(model: Any, q: FloatArray, rows: np.ndarray) -> FloatArray:
+    """The block ``M(q)[rows][:, rows]`` of ``model``'s mass matrix from the run's
+    kinetic-energy kernel (:func:`flexarm.simulation._arm_rhs.energy_mass_matrix`)."""
     from flexarm.simulation._arm_rhs import energy_mass_matrix
 
-    return energy_mass_matrix(q, model.kernel_params, model.kernels)
+    return energy_mass_matrix(q, model.kernel_params, model.kernels, rows)

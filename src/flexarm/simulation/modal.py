@@ -445,7 +445,7 @@ def modal_basis(
     nf = idx.size
     q_ref = np.array(q0, dtype=float)
     q_ref[n_links:] = 0.0
-    M0 = _arm_rhs.energy_mass_matrix(q_ref, params)[np.ix_(idx, idx)]
+    M0 = _arm_rhs.energy_mass_matrix(q_ref, params, rows=idx)
     K0 = np.asarray(params.stiffness_matrix, dtype=float)[np.ix_(idx, idx)]
     D0 = np.diag(np.asarray(params.damping_diag, dtype=float)[idx])
 
@@ -513,12 +513,16 @@ class ModalIntegrator:
         y0: ArrayLike,
         *,
         data: Any,
+        basis: ModalBasis | None = None,
         **kwargs: Any,
     ) -> IntegrationResult:
         """Integrate from ``y0`` (2 N,) and sample at ``t_eval`` (see the class).
 
         ``t_eval`` may be a :class:`~flexarm.simulation._base.SampleGrid`, and
         streamed blocks (``on_block``) are handed over in the physical state too.
+        ``basis``: the run's :func:`modal_basis` (of ``data``'s free mask and
+        ``y0``, with this integrator's ``damped``) when the caller has built it
+        already (``method="auto"``'s choice), default built here.
         """
         params, free = data[0], data[1]
         y = np.asarray(y0, dtype=float).ravel()
@@ -530,7 +534,8 @@ class ModalIntegrator:
         else:
             t0 = float(np.asarray(t_eval, dtype=float).ravel()[0])
         n = params.lengths.shape[0] if self._n_links is None else self._n_links
-        basis = modal_basis(params, free, y[: y.size // 2], n, damped=self._damped)
+        if basis is None:
+            basis = modal_basis(params, free, y[: y.size // 2], n, damped=self._damped)
         v0 = basis.to_modal(t0, y)
 
         def physical(t: FloatArray, v: FloatArray) -> FloatArray:

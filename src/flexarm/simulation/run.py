@@ -45,7 +45,7 @@ from flexarm.simulation._setup import (
 )
 from flexarm.simulation.inputs import TorqueTable
 from flexarm.simulation.limits import check_output_size
-from flexarm.simulation.method import arm_integrator, choose_method
+from flexarm.simulation.method import arm_integrator, _choose_with_basis
 from flexarm.simulation.solution import (
     CsvWriter,
     Solution,
@@ -224,9 +224,9 @@ def simulate(
     _check_size(model, plan, sample_rate, t_eval, out, in_memory=True)
     T = plan.duration
     try:
-        kind = _resolve_method(model, plan, rtol)
+        kind, basis = _resolve_method(model, plan, rtol)
         t_wall = time.perf_counter()
-        res, used = _run(model, plan, kind, rtol, atol, max_step)
+        res, used = _run(model, plan, kind, rtol, atol, max_step, basis=basis)
     finally:
         if plan.bar is not None:
             plan.bar.close()
@@ -439,13 +439,15 @@ def simulate_to_csv(
     sink = _CsvSink(model, plan, path, rtol, atol)
     full: OSError | None = None
     try:
-        kind = _resolve_method(model, plan, rtol)
+        kind, basis = _resolve_method(model, plan, rtol)
         sink.used = (
             f"{kind}-numba"
             if isinstance(plan.torque, TorqueTable)
             else (f"scipy-{'Radau' if kind == 'radau' else 'DOP853'}")
         )
-        res, used = _run(model, plan, kind, rtol, atol, max_step, size, sink)
+        res, used = _run(
+            model, plan, kind, rtol, atol, max_step, size, sink, basis=basis
+        )
     except OSError as err:
         if err.errno not in _DISK_FULL:
             raise
@@ -578,23 +580,26 @@ def _check_size(
     )  # fmt: skip
 
 
-def _resolve_method(model: Any, plan: RunPlan, rtol: float) -> str:
-    """``plan.method``, with "auto" resolved by :func:`choose_method`."""
+def _resolve_method(model: Any, plan: RunPlan, rtol: float) -> tuple[str, Any]:
+    """``plan.method``, with "auto" resolved by :func:`choose_method`, and the modal
+    basis the choice built (for the run: ``_run``'s ``basis``), or None."""
     if plan.method != "auto":
-        return plan.method
+        return plan.method, None
     if plan.drive.feedback is not None:
-        return "radau"  # a designed loop is as stiff as its gains make it
+        return "radau", None  # a designed loop is as stiff as its gains make it
     try:
         r = float(rtol)
     except (TypeError, ValueError):
         r = math.nan  # the integrator reports the bad tolerance
     if not 0.0 < r < 1.0:
-        return "dop853"
-    kind = choose_method(
+        return "dop853", None
+    kind, basis = _choose_with_basis(
         model, plan.free, plan.y0[: model.n_q], plan.duration, r,
         plan.drive.kp, plan.drive.kd,
     )  # fmt: skip
-    return "dop853" if kind == "modal" and plan.drive.driven else kind
+    if kind == "modal" and plan.drive.driven:
+        return "dop853", None
+    return kind, basis
 
 
 def _run(
@@ -606,12 +611,16 @@ def _run(
     max_step: float,
     block_size: int | None = None,
     on_block: Callable[[FloatArray, FloatArray], None] | None = None,
+    *,
+    basis: Any = None,
 ) -> tuple[IntegrationResult, str]:
     """Integrate the plan with the compiled ``kind`` or, for a callable, SciPy.
 
     ``block_size``, ``on_block``: the samples go to ``on_block(t, y)`` a block at a
     time (:meth:`~flexarm.simulation._driver.Integrator.run`); SciPy's run hands
-    them over in blocks after integrating all of them.
+    them over in blocks after integrating all of them. ``basis``: the modal basis
+    of the run when ``method="auto"``'s choice built it (``kind`` "modal"; the
+    integrator builds it otherwise).
     """
     T = plan.duration
     max_steps, max_wall_time = plan.max_steps, plan.max_wall_time
@@ -631,11 +640,12 @@ def _run(
             ref = drive.kernel_reference()
             data = (*data, drive.servo, kp, kd, ref, gain, state)
         integrator = arm_integrator(kind, model.kernels, driven=drive.driven)
+        extra = {} if basis is None else {"basis": basis}
         res = integrator.run(
             plan.grid, plan.y0, data=data, t_span=(0.0, T), stops=stops, rtol=rtol,
             atol=atol, max_step=max_step, n_chunks=plan.n_chunks,
             y_limit=DIVERGENCE_LIMIT, callback=plan.report, max_steps=max_steps,
-            max_wall_time=wall, block_size=block_size, on_block=on_block,
+            max_wall_time=wall, block_size=block_size, on_block=on_block, **extra,
         )  # fmt: skip
         return res, f"{kind}-numba"
     res = run_scipy(
