@@ -45,7 +45,7 @@ from flexarm.simulation._setup import (
 )
 from flexarm.simulation.inputs import TorqueTable
 from flexarm.simulation.limits import check_output_size
-from flexarm.simulation.method import arm_integrator, _choose_with_basis
+from flexarm.simulation.method import _choose_with_basis, arm_integrator
 from flexarm.simulation.solution import (
     CsvWriter,
     Solution,
