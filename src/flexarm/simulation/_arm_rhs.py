@@ -19,7 +19,7 @@ import numpy as np
 
 from flexarm.dynamics import _entry, _kernels
 from flexarm.dynamics._entry import forward_dynamics_into, model_terms
-from flexarm.dynamics._kernels import _applied_forces, _solve_free
+from flexarm.dynamics._kernels import _B, _G, _H, _forces_rows, _solve_rows
 from flexarm.simulation import _reference
 from flexarm.simulation._jit import clone, jit_cached
 from flexarm.simulation._reference import reference_into
@@ -90,33 +90,71 @@ def driven_dynamics(q, qd, u, free, qdd_held, params):  # pragma: no cover - com
 def _driven_terms(q, qd, u, free, qdd_held, params):  # pragma: no cover - compiled
     """``(qdd, M, h, g)`` of :func:`driven_dynamics`: the model's terms come along."""
     N = q.shape[0]
+    qdd = np.empty(N)
+    M, h, g = _driven_terms_into(
+        q, qd, u, free, qdd_held, params, np.empty((N + _B + 1, N)), qdd
+    )
+    return qdd, M, h, g
+
+
+def _driven_terms_into(q, qd, u, free, qdd_held, params, T, qdd):  # pragma: no cover
+    """:func:`_driven_terms` with a work table ``T`` (at least ``N + _B + 1`` rows,
+    N; overwritten) and ``qdd`` (N,) given: returns ``(M, h, g)``, writes ``qdd``.
+
+    The right side ``Q u - h - D qd - K q - g - M_:h qdd_h`` goes to the row ``N +
+    _B`` of ``T`` and ``M`` to its first rows (``_kernels._solve_rows``).
+    """
+    N = q.shape[0]
     n = u.shape[0]
     M, h, g = model_terms(q, qd, params)
-    rhs = _applied_forces(q, qd, u, h, g, params)
+    _forces_rows_of(q, qd, u, h, g, params, T)
+    br = N + _B
     for k in range(n):
         if not free[k]:
             a = qdd_held[k]
             if a != 0.0:
                 for r in range(N):
-                    rhs[r] -= M[r, k] * a
-    qdd = _solve_free(M, rhs, free)
+                    T[br, r] -= M[r, k] * a
+    for r in range(N):
+        for c in range(N):
+            T[r, c] = M[r, c]
+    _solve_rows(T, free, qdd)
     for k in range(n):
         if not free[k]:
             qdd[k] = qdd_held[k]
-    return qdd, M, h, g
+    return M, h, g
+
+
+def _forces_rows_of(q, qd, u, h, g, params, T):  # pragma: no cover - compiled
+    """``Q u - h - D qd - K q - g`` (:func:`~flexarm.dynamics._kernels._forces_rows`)
+    of separate ``h``, ``g`` (N,) into the row ``N + _B`` of ``T``."""
+    N = q.shape[0]
+    for k in range(N):
+        T[N + _H, k] = h[k]
+        T[N + _G, k] = g[k]
+    _forces_rows(q, qd, u, params.ints, params.real, T)
 
 
 def _joint_forces(q, qd, qdd, M, h, g, params):  # pragma: no cover - compiled
     """``M qdd + h + D qd + K q + g`` [N m, N], shape (N,), what ``Q u`` must equal,
     from the model's terms ``M``, ``h``, ``g`` at ``(q, qd)``."""
     N = q.shape[0]
-    out = _applied_forces(q, qd, np.zeros(0), h, g, params)  # -(h + D qd + K q + g)
+    out = np.empty(N)
+    _joint_forces_into(q, qd, qdd, M, h, g, params, np.empty((N + _B + 1, N)), out)
+    return out
+
+
+def _joint_forces_into(q, qd, qdd, M, h, g, params, T, out):  # pragma: no cover
+    """:func:`_joint_forces` into ``out`` (N,), with a work table ``T`` (at least
+    ``N + _B + 1`` rows, N; overwritten)."""
+    N = q.shape[0]
+    _forces_rows_of(q, qd, qdd[:0], h, g, params, T)  # -(h + D qd + K q + g)
+    br = N + _B
     for a in range(N):
-        acc = -out[a]
+        acc = -T[br, a]
         for b in range(N):
             acc += M[a, b] * qdd[b]
         out[a] = acc
-    return out
 
 
 def joint_forces(q, qd, qdd, params):  # pragma: no cover - compiled
@@ -130,18 +168,27 @@ def hold_series(q, qd, u, free, thdd, params):  # pragma: no cover - compiled
 
     ``q``, ``qd`` (N, n_t), ``u``, ``thdd`` (n, n_t): per sample, ``qdd`` from
     :func:`driven_dynamics`, with one evaluation of the model's terms for both;
-    zero on free joints.
+    zero on free joints. The work arrays are the run's, not each sample's.
     """
     n, n_t = u.shape
+    N = q.shape[0]
     out = np.zeros((n, n_t))
+    qk = np.empty(N)
+    qdk = np.empty(N)
+    uk = np.empty(n)
+    ak = np.empty(n)
+    qdd = np.empty(N)
+    f = np.empty(N)
+    T = np.empty((N + _B + 1, N))
     for k in range(n_t):
-        qk = np.ascontiguousarray(q[:, k])
-        qdk = np.ascontiguousarray(qd[:, k])
-        uk = np.ascontiguousarray(u[:, k])
-        qdd, M, h, g = _driven_terms(
-            qk, qdk, uk, free, np.ascontiguousarray(thdd[:, k]), params
-        )
-        f = _joint_forces(qk, qdk, qdd, M, h, g, params)
+        for r in range(N):
+            qk[r] = q[r, k]
+            qdk[r] = qd[r, k]
+        for i in range(n):
+            uk[i] = u[i, k]
+            ak[i] = thdd[i, k]
+        M, h, g = _driven_terms_into(qk, qdk, uk, free, ak, params, T, qdd)
+        _joint_forces_into(qk, qdk, qdd, M, h, g, params, T, f)
         for i in range(n):
             if not free[i]:
                 out[i, k] = f[i] - uk[i]
@@ -282,7 +329,10 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     glb["_torque_into"] = numba.njit(nogil=True, inline="always")(
         clone(_torque_into, glb, tag)
     )
-    for helper in (_driven_terms, _joint_forces):
+    for helper in (
+        _forces_rows_of, _driven_terms_into, _joint_forces_into, _driven_terms,
+        _joint_forces,
+    ):  # fmt: skip
         glb[helper.__name__] = numba.njit(nogil=True)(clone(helper, glb, tag))
     dyn = jit_cached(clone(driven_dynamics, glb, tag), depends=deps)
     glb["driven_dynamics"] = dyn

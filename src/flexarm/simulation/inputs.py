@@ -138,6 +138,10 @@ class TorqueTable:
         slope : ndarray, shape (s, n)
             Rate of change on each piece [N m/s].
         """
+        if self.times.size == 1 and not t0 < self.times[0] < t1:
+            # a constant (zero torque, n constants): one piece, what the fit gives
+            value = self.values.copy()
+            return np.zeros(0), np.array([float(t0)]), value, np.zeros_like(value)
         # sorted distinct knots (not np.unique: it imports numpy.ma, ~50 ms of start)
         inner = np.array(sorted(set(self.times[(self.times > t0) & (self.times < t1)])))
         edges = np.concatenate([[t0], inner, [t1]])
