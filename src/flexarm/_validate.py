@@ -106,7 +106,7 @@ def finite_vector(name: str, value: ArrayLike, size: int, entries: str) -> Float
         raise ParameterError(
             f"`{name}` must have {size} values ({entries}); got {v.size}"
         )
-    if not np.all(np.isfinite(v)):
+    if not np.isfinite(v).all():
         raise ParameterError(f"`{name}` must be finite; got {v.tolist()}")
     return v
 

@@ -277,7 +277,7 @@ def energy_mass_matrix(
     """
     q = np.asarray(q, dtype=float)
     N = q.size
-    block = tuple(range(N)) if rows is None else tuple(int(r) for r in rows)
+    block = tuple(range(N)) if rows is None else tuple(np.asarray(rows).tolist())
     k = len(block)
     a, b, qd = _polarisation(N, block)
     cols = np.empty(qd.shape)

@@ -305,7 +305,7 @@ def hold_torques(
 
     n = model.n_links
     n_t = t.size
-    if not np.any(~free[:n]):
+    if free[:n].all():
         return np.zeros((n, n_t))
     if drive.reference is None:
         thdd = np.zeros((n, n_t))

@@ -174,7 +174,7 @@ def _initial_state(
     N = model.n_q
     qv = _initial("q0", q0, N)
     qdv = _initial("qd0", qd0, N)
-    if np.any(qdv[~free] != 0.0):
+    if (qdv[~free] != 0.0).any():
         joints = ", ".join(str(i + 1) for i in np.nonzero(~free)[0])
         raise ParameterError(f"`qd0` must be zero on the held shafts (joint {joints})")
     if scenario is None:

@@ -162,7 +162,7 @@ class TorqueTable:
 
     def is_zero_on(self, joint: int) -> bool:
         """True if joint ``joint`` (0-based) never gets a torque."""
-        return bool(np.all(self.values[:, joint] == 0.0))
+        return bool((self.values[:, joint] == 0.0).all())
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)

@@ -702,11 +702,12 @@ def _solution(
     drive = plan.drive
     q = np.ascontiguousarray(y[:N])
     qd = np.ascontiguousarray(y[N:])
-    fixed = np.flatnonzero(~plan.free[:n])
-    if drive.reference is not None and fixed.size and t.size:
-        # the held angles are the reference (the state integrates its rate)
-        th, thd, _ = reference_series(drive.reference, t)
-        q[fixed], qd[fixed] = th[fixed], thd[fixed]
+    if drive.reference is not None and t.size:
+        fixed = np.flatnonzero(~plan.free[:n])
+        if fixed.size:
+            # the held angles are the reference (the state integrates its rate)
+            th, thd, _ = reference_series(drive.reference, t)
+            q[fixed], qd[fixed] = th[fixed], thd[fixed]
     u = applied_torques(drive, t, q, qd, u.reshape(n, -1))
     hold = None
     if any(plan.held):
