@@ -7,6 +7,7 @@ Usage::
     python benchmarks/work_precision.py            # the figure, ~10-30 min
     python benchmarks/work_precision.py --fast     # smoke run, 2 tolerances
     python benchmarks/work_precision.py --resume=LOG   # cases done in LOG reused
+    python benchmarks/work_precision.py --case="held, damping paper"  # one panel
 
 Cases (MODEL.md §5): the Table 1 arm (sigma = 300, 2 x 2 modes) in the paper's
 scenario, shafts held and free, undamped and with the paper's damping, over
@@ -131,10 +132,14 @@ def main(argv: list[str]) -> int:
     fast = "--fast" in argv
     resume = next((a.split("=", 1)[1] for a in argv if a.startswith("--resume=")), "")
     done = parse_log(Path(resume).read_text()) if resume else {}
+    # --case=TEXT: only the panels whose label contains TEXT (no figure drawn)
+    only = next((a.split("=", 1)[1] for a in argv if a.startswith("--case=")), "")
     tols = [1e-4, 1e-7] if fast else [10.0**-k for k in range(3, 11)]
     py_fd = bs.python_forward_dynamics()
     results = {}
     for label, model, shafts, T in cases(fast):
+        if only and only not in label:
+            continue
         if label in done:
             results[label] = done[label]
             print(f"{label}: from {resume}", flush=True)
@@ -191,6 +196,8 @@ def main(argv: list[str]) -> int:
               f"every accuracy (goal 100x); of SciPy + jitted kernel by {r_jit:.1f}x",
               flush=True)  # fmt: skip
         results[label] = (curves, r_np, r_jit, T)
+    if only:
+        return 0  # a partial diagram would overwrite the figure
     draw(results)
     return 0
 
