@@ -231,3 +231,48 @@ def test_auto_takes_modal_for_held_damped_arms_at_tight_tolerances(paper_damped)
     # servo gains: the driven equations, Radau as before
     kp, kd = np.array([50.0, 20.0]), np.array([2.0, 1.0])
     assert choose_method(paper_damped, free, q0, 10.0, 1e-9, kp, kd) == "radau"
+
+
+def test_auto_hands_its_basis_to_the_run_unchanged(paper_damped):
+    # method="auto" builds the damped modal basis to decide (rtol <= 1e-9) and the
+    # run reuses it: the same basis as the run builds itself, and a run given it
+    # equals the run without it bit for bit
+    from flexarm.simulation.method import _choose_with_basis
+
+    arm = paper_damped
+    q0, qd0 = paper_initial_state(arm)
+    held = arm.free_mask((True, True))
+    kind, basis = _choose_with_basis(arm, held, q0, 1.0, 1e-9)
+    assert kind == "modal"
+    assert basis is not None
+    assert basis.damped
+    own = modal_basis(arm.kernel_params, held, q0, 2)
+    for name in ("q_ref", "idx", "phi", "phi_inv", "omega", "W", "W_inv", "sig", "s2"):
+        np.testing.assert_array_equal(getattr(basis, name), getattr(own, name))
+    assert _choose_with_basis(arm, held, q0, 1.0, 1e-8) == ("radau", None)
+    kw = {"q0": q0, "qd0": qd0, "shafts": "held", "sample_rate": 50.0}
+    tol = {"rtol": 1e-9, "atol": 1e-11}
+    auto = simulate(arm, 1.0, method="auto", **tol, **kw)
+    modal = simulate(arm, 1.0, method="modal", **tol, **kw)
+    assert auto.method == modal.method == "modal-numba"
+    assert auto.nfev == modal.nfev
+    for name in ("t", "q", "qd", "u", "hold_torque"):
+        np.testing.assert_array_equal(getattr(auto, name), getattr(modal, name))
+
+
+def test_choice_reads_the_free_block_of_the_mass_matrix(paper_damped):
+    # energy_mass_matrix(rows=...) is that block of the whole matrix, entry for
+    # entry, and both agree with ArmModel.mass_matrix
+    from flexarm.simulation._arm_rhs import energy_mass_matrix
+
+    q0 = paper_initial_state(paper_damped)[0]
+    p = paper_damped.kernel_params
+    whole = energy_mass_matrix(q0, p)
+    for rows in (np.arange(6), np.array([2, 3, 4, 5]), np.array([0, 3, 5])):
+        block = energy_mass_matrix(q0, p, rows=rows)
+        np.testing.assert_array_equal(block, whole[np.ix_(rows, rows)])
+    np.testing.assert_allclose(
+        whole, paper_damped.mass_matrix(q0), rtol=1e-14, atol=1e-15
+    )
+    np.testing.assert_array_equal(p.stiffness_diag, np.diag(p.stiffness_matrix))
+    np.testing.assert_array_equal(p.damping_diag, np.diag(p.damping_matrix))
