@@ -234,7 +234,8 @@ def test_auto_takes_modal_for_held_damped_arms_at_tight_tolerances(paper_damped)
 
 
 def test_auto_hands_its_basis_to_the_run_unchanged(paper_damped):
-    # method="auto" builds the damped modal basis to decide (rtol <= 1e-9) and the
+    # method="auto" builds the damped modal basis to decide (rtol <= 1e-9, the
+    # paper's scenario over 2 s as in the work-precision diagram) and the
     # run reuses it: the same basis as the run builds itself, and a run given it
     # equals the run without it bit for bit
     from flexarm.simulation.method import _choose_with_basis
@@ -242,18 +243,18 @@ def test_auto_hands_its_basis_to_the_run_unchanged(paper_damped):
     arm = paper_damped
     q0, qd0 = paper_initial_state(arm)
     held = arm.free_mask((True, True))
-    kind, basis = _choose_with_basis(arm, held, q0, 1.0, 1e-9)
+    kind, basis = _choose_with_basis(arm, held, q0, 2.0, 1e-9)
     assert kind == "modal"
     assert basis is not None
     assert basis.damped
     own = modal_basis(arm.kernel_params, held, q0, 2)
     for name in ("q_ref", "idx", "phi", "phi_inv", "omega", "W", "W_inv", "sig", "s2"):
         np.testing.assert_array_equal(getattr(basis, name), getattr(own, name))
-    assert _choose_with_basis(arm, held, q0, 1.0, 1e-8) == ("radau", None)
+    assert _choose_with_basis(arm, held, q0, 2.0, 1e-8) == ("radau", None)
     kw = {"q0": q0, "qd0": qd0, "shafts": "held", "sample_rate": 50.0}
     tol = {"rtol": 1e-9, "atol": 1e-11}
-    auto = simulate(arm, 1.0, method="auto", **tol, **kw)
-    modal = simulate(arm, 1.0, method="modal", **tol, **kw)
+    auto = simulate(arm, 2.0, method="auto", **tol, **kw)
+    modal = simulate(arm, 2.0, method="modal", **tol, **kw)
     assert auto.method == modal.method == "modal-numba"
     assert auto.nfev == modal.nfev
     for name in ("t", "q", "qd", "u", "hold_torque"):
