@@ -245,9 +245,12 @@ def _damped_flow(model: Any, free: np.ndarray, q0: FloatArray) -> ModalBasis | N
     return basis if basis.damped else None
 
 
-def _mass_matrix(model: Any, q: FloatArray, rows: np.ndarray) -> FloatArray:
-    """The block ``M(q)[rows][:, rows]`` of ``model``'s mass matrix from the run's
-    kinetic-energy kernel (:func:`flexarm.simulation._arm_rhs.energy_mass_matrix`)."""
+def _mass_matrix(
+    model: Any, q: FloatArray, rows: np.ndarray | None = None
+) -> FloatArray:
+    """``M(q)`` (N, N) of ``model``, or its block ``M(q)[rows][:, rows]``, from the
+    run's kinetic-energy kernel
+    (:func:`flexarm.simulation._arm_rhs.energy_mass_matrix`)."""
     from flexarm.simulation._arm_rhs import energy_mass_matrix
 
     return energy_mass_matrix(q, model.kernel_params, model.kernels, rows)
