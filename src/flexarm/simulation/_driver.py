@@ -14,9 +14,10 @@ numba-compatible object):
 
 both inlined into the method's one compiled entry ``step(begin, state, y, f,
 t_eval, out, i_stop, stops, t0, t1, rtol, atol, h_max, first_step, max_steps,
-y_limit, data, *workspace)``, the start if ``begin`` else a chunk: a run loads (or,
-the first time, compiles) one library with one copy of the model kernel, not two
-(start-up, issue 11 goal 5).
+y_limit, data, *workspace)``, a chunk, after the start if ``begin`` (the run's first
+call: one call of the entry less per run): a run loads (or, the first time,
+compiles) one library with one copy of the model kernel, not two (start-up, issue 11
+goal 5).
 
 Both keep the run in a float64 ``state`` vector whose first eight entries are
 ``[t, h_abs, i_next, seg, nfev, n_accepted, n_rejected, status]``; a chunk resumes
@@ -388,16 +389,12 @@ class Integrator:
         buffer = np.empty((size + (size < n_t), n))
         ws = self._workspace(n)
         t_start = time.perf_counter()
-        self._step(
-            True, state, y, f, grid.block(0, 0), buffer[:0], 0, run.stops, run.t0,
-            run.t1, run.rtol, run.atol, run.h_max, run.first_step, 0, float(y_limit),
-            data, *ws,
-        )  # fmt: skip
         k = max(1, min(int(n_chunks), n_t))
         bounds = (
             [n_t] if k == 1 else np.linspace(0, n_t, k + 1).round().astype(np.int64)[1:]
         )
         quantum = [_FIRST_QUANTUM]
+        first = True  # the run's first call starts it
         te = buffer[:0, 0]
         out = buffer[:0]
         for i0 in range(0, n_t, size):
@@ -428,7 +425,9 @@ class Integrator:
                     ws,
                     t_start,
                     quantum,
+                    begin=first,
                 )
+                first = False
                 if callback is not None:
                     callback(float(state[0]))
                 if state[7] < 0:
@@ -465,22 +464,26 @@ class Integrator:
         ws: tuple[Any, ...],
         t_start: float,
         quantum: list[int],
+        *,
+        begin: bool = False,
     ) -> None:
         """Call the compiled chunk until the samples ``< i_stop`` of ``out`` are filled.
 
         Between calls the wall-clock budget is checked (the step budget is the
         compiled routine's); ``quantum[0]``, steps per call, doubles while calls are
-        short.
+        short. ``begin``: the first call starts the run (its first evaluation and
+        step size) before its chunk.
         """
         while True:
             taken = int(state[5] + state[6])
             cap = steps if math.isinf(wall) else min(steps, taken + quantum[0])
             t_call = time.perf_counter()
             self._step(
-                False, state, y, f, te, out, int(i_stop), run.stops, run.t0, run.t1,
+                begin, state, y, f, te, out, int(i_stop), run.stops, run.t0, run.t1,
                 run.rtol, run.atol, run.h_max, run.first_step, cap, float(y_limit),
                 data, *ws,
             )  # fmt: skip
+            begin = False
             if state[7] != -3 or cap >= steps:
                 return
             # paused on the wall-clock check, not on the step budget

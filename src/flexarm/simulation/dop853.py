@@ -297,15 +297,14 @@ def _dop853_step(
     begin, state, y, f, t_eval, out, i_stop, stops, t0, t_bound, rtol, atol, h_max,
     first_step, max_steps, y_limit, data, A, B, C, E3, E5, D, F, y_old,
 ):  # pragma: no cover - compiled  # fmt: skip
-    """The start (``begin``) or a chunk of a run: the method's one compiled entry
-    (:class:`~flexarm.simulation._driver.Integrator`)."""
+    """A chunk of a run, after its start if ``begin``: the method's one compiled
+    entry (:class:`~flexarm.simulation._driver.Integrator`)."""
     if begin:
         _dop853_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state)
-    else:
-        _dop853_chunk(
-            state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps,
-            y_limit, data, A, B, C, E3, E5, D, F, y_old,
-        )  # fmt: skip
+    _dop853_chunk(
+        state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps,
+        y_limit, data, A, B, C, E3, E5, D, F, y_old,
+    )  # fmt: skip
 
 
 def _rhs(t, y, seg, data, out):  # pragma: no cover - placeholder, replaced per compile

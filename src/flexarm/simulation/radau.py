@@ -553,15 +553,14 @@ def _radau_step(
     first_step, max_steps, y_limit, data, J, LUr, pivr, LUc, pivc, Q, T, TI, c, E, P,
     mus, y_old,
 ):  # pragma: no cover - compiled  # fmt: skip
-    """The start (``begin``) or a chunk of a run: the method's one compiled entry
-    (:class:`~flexarm.simulation._driver.Integrator`)."""
+    """A chunk of a run, after its start if ``begin``: the method's one compiled
+    entry (:class:`~flexarm.simulation._driver.Integrator`)."""
     if begin:
         _radau_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state, J)
-    else:
-        _radau_chunk(
-            state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps,
-            y_limit, data, J, LUr, pivr, LUc, pivc, Q, T, TI, c, E, P, mus, y_old,
-        )  # fmt: skip
+    _radau_chunk(
+        state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps,
+        y_limit, data, J, LUr, pivr, LUc, pivc, Q, T, TI, c, E, P, mus, y_old,
+    )  # fmt: skip
 
 
 def _radau_sample(out, i, t_sample, t, h, y, Q):  # pragma: no cover - compiled
