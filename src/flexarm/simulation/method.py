@@ -212,9 +212,9 @@ def _linearisation(
     damp = p.damping_diag[idx]
     joints = idx < n
     if kp is not None:
-        stiff[joints] += np.asarray(kp, dtype=float)[idx[joints]]
+        stiff[joints] += np.broadcast_to(np.asarray(kp, dtype=float), n)[idx[joints]]
     if kd is not None:
-        damp[joints] += np.asarray(kd, dtype=float)[idx[joints]]
+        damp[joints] += np.broadcast_to(np.asarray(kd, dtype=float), n)[idx[joints]]
     A = np.zeros((2 * n_f, 2 * n_f))
     A[:n_f, n_f:] = np.eye(n_f)
     try:
