@@ -22,7 +22,7 @@ from flexarm._aot import Entry
 from flexarm._jit import ensure_numba
 from flexarm.dynamics import _entry, _kernels
 from flexarm.dynamics._entry import forward_dynamics_into, model_terms
-from flexarm.dynamics._kernels import _applied_forces, _solve_free
+from flexarm.dynamics._kernels import _B, _G, _H, _forces_rows, _solve_rows
 from flexarm.simulation import _reference
 from flexarm.simulation._jit import clone, jit_cached
 from flexarm.simulation._reference import reference_into
@@ -95,33 +95,71 @@ def driven_dynamics(q, qd, u, free, qdd_held, params):  # pragma: no cover - com
 def _driven_terms(q, qd, u, free, qdd_held, params):  # pragma: no cover - compiled
     """``(qdd, M, h, g)`` of :func:`driven_dynamics`: the model's terms come along."""
     N = q.shape[0]
+    qdd = np.empty(N)
+    M, h, g = _driven_terms_into(
+        q, qd, u, free, qdd_held, params, np.empty((N + _B + 1, N)), qdd
+    )
+    return qdd, M, h, g
+
+
+def _driven_terms_into(q, qd, u, free, qdd_held, params, T, qdd):  # pragma: no cover
+    """:func:`_driven_terms` with a work table ``T`` (at least ``N + _B + 1`` rows,
+    N; overwritten) and ``qdd`` (N,) given: returns ``(M, h, g)``, writes ``qdd``.
+
+    The right side ``Q u - h - D qd - K q - g - M_:h qdd_h`` goes to the row ``N +
+    _B`` of ``T`` and ``M`` to its first rows (``_kernels._solve_rows``).
+    """
+    N = q.shape[0]
     n = u.shape[0]
     M, h, g = model_terms(q, qd, params)
-    rhs = _applied_forces(q, qd, u, h, g, params)
+    _forces_rows_of(q, qd, u, h, g, params, T)
+    br = N + _B
     for k in range(n):
         if not free[k]:
             a = qdd_held[k]
             if a != 0.0:
                 for r in range(N):
-                    rhs[r] -= M[r, k] * a
-    qdd = _solve_free(M, rhs, free)
+                    T[br, r] -= M[r, k] * a
+    for r in range(N):
+        for c in range(N):
+            T[r, c] = M[r, c]
+    _solve_rows(T, free, qdd)
     for k in range(n):
         if not free[k]:
             qdd[k] = qdd_held[k]
-    return qdd, M, h, g
+    return M, h, g
+
+
+def _forces_rows_of(q, qd, u, h, g, params, T):  # pragma: no cover - compiled
+    """``Q u - h - D qd - K q - g`` (:func:`~flexarm.dynamics._kernels._forces_rows`)
+    of separate ``h``, ``g`` (N,) into the row ``N + _B`` of ``T``."""
+    N = q.shape[0]
+    for k in range(N):
+        T[N + _H, k] = h[k]
+        T[N + _G, k] = g[k]
+    _forces_rows(q, qd, u, params.ints, params.real, T)
 
 
 def _joint_forces(q, qd, qdd, M, h, g, params):  # pragma: no cover - compiled
     """``M qdd + h + D qd + K q + g`` [N m, N], shape (N,), what ``Q u`` must equal,
     from the model's terms ``M``, ``h``, ``g`` at ``(q, qd)``."""
     N = q.shape[0]
-    out = _applied_forces(q, qd, np.zeros(0), h, g, params)  # -(h + D qd + K q + g)
+    out = np.empty(N)
+    _joint_forces_into(q, qd, qdd, M, h, g, params, np.empty((N + _B + 1, N)), out)
+    return out
+
+
+def _joint_forces_into(q, qd, qdd, M, h, g, params, T, out):  # pragma: no cover
+    """:func:`_joint_forces` into ``out`` (N,), with a work table ``T`` (at least
+    ``N + _B + 1`` rows, N; overwritten)."""
+    N = q.shape[0]
+    _forces_rows_of(q, qd, qdd[:0], h, g, params, T)  # -(h + D qd + K q + g)
+    br = N + _B
     for a in range(N):
-        acc = -out[a]
+        acc = -T[br, a]
         for b in range(N):
             acc += M[a, b] * qdd[b]
         out[a] = acc
-    return out
 
 
 def joint_forces(q, qd, qdd, params):  # pragma: no cover - compiled
@@ -135,18 +173,27 @@ def hold_series(q, qd, u, free, thdd, params):  # pragma: no cover - compiled
 
     ``q``, ``qd`` (N, n_t), ``u``, ``thdd`` (n, n_t): per sample, ``qdd`` from
     :func:`driven_dynamics`, with one evaluation of the model's terms for both;
-    zero on free joints.
+    zero on free joints. The work arrays are the run's, not each sample's.
     """
     n, n_t = u.shape
+    N = q.shape[0]
     out = np.zeros((n, n_t))
+    qk = np.empty(N)
+    qdk = np.empty(N)
+    uk = np.empty(n)
+    ak = np.empty(n)
+    qdd = np.empty(N)
+    f = np.empty(N)
+    T = np.empty((N + _B + 1, N))
     for k in range(n_t):
-        qk = np.ascontiguousarray(q[:, k])
-        qdk = np.ascontiguousarray(qd[:, k])
-        uk = np.ascontiguousarray(u[:, k])
-        qdd, M, h, g = _driven_terms(
-            qk, qdk, uk, free, np.ascontiguousarray(thdd[:, k]), params
-        )
-        f = _joint_forces(qk, qdk, qdd, M, h, g, params)
+        for r in range(N):
+            qk[r] = q[r, k]
+            qdk[r] = qd[r, k]
+        for i in range(n):
+            uk[i] = u[i, k]
+            ak[i] = thdd[i, k]
+        M, h, g = _driven_terms_into(qk, qdk, uk, free, ak, params, T, qdd)
+        _joint_forces_into(qk, qdk, qdd, M, h, g, params, T, f)
         for i in range(n):
             if not free[i]:
                 out[i, k] = f[i] - uk[i]
@@ -214,9 +261,16 @@ def kinetic_energies(q, qd, params):  # pragma: no cover - compiled
 
 
 def energy_mass_matrix(
-    q: np.ndarray, params: Any, kernels: types.ModuleType = _entry
+    q: np.ndarray,
+    params: Any,
+    kernels: types.ModuleType = _entry,
+    rows: np.ndarray | None = None,
 ) -> np.ndarray:
     """``M(q)`` [kg m^2, ...], shape (N, N), from the run's kinetic-energy kernel.
+
+    ``rows`` (k,), indices of coordinates: only the block ``M[rows][:, rows]`` (k,
+    k), the same entries at the cost of its ``k (k + 1) / 2`` energies (the free
+    block, which is all ``choose_method`` and the modal basis read).
 
     By polarisation of ``T(qd) = 1/2 qd^T M(q) qd`` (:func:`kinetic_energies`,
     MODEL.md §4): ``M_aa = 2 T(e_a)``, ``M_ab = T(e_a + e_b) - T(e_a) - T(e_b)``,
@@ -228,22 +282,28 @@ def energy_mass_matrix(
     """
     q = np.asarray(q, dtype=float)
     N = q.size
-    a, b, qd = _polarisation(N)
+    block = tuple(range(N)) if rows is None else tuple(np.asarray(rows).tolist())
+    k = len(block)
+    a, b, qd = _polarisation(N, block)
     cols = np.empty(qd.shape)
     cols[:] = q[:, None]
     T = entry(kernels, "kinetic_energies")(cols, qd, params)
-    M = np.diag(2.0 * T[:N])
-    M[a, b] = M[b, a] = T[N:] - T[a] - T[b]
+    M = np.diag(2.0 * T[:k])
+    M[a, b] = M[b, a] = T[k:] - T[a] - T[b]
     return M
 
 
 @cache
-def _polarisation(N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(a, b, qd)`` of :func:`energy_mass_matrix`: the pairs ``a < b`` and the
-    rates (N, N + N (N - 1) / 2), ``e_a`` then ``e_a + e_b``; shared, not to be
-    written (a read-only array would be another type to the compiled kernel)."""
-    a, b = np.triu_indices(N, 1)
-    eye = np.eye(N)
+def _polarisation(
+    N: int, rows: tuple[int, ...]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(a, b, qd)`` of :func:`energy_mass_matrix` for the block ``rows`` (k of
+    the N coordinates): the pairs ``a < b`` of the block and the rates (N, k + k (k
+    - 1) / 2), ``e_a`` then ``e_a + e_b``; shared, not to be written (a read-only
+    array would be another type to the compiled kernel)."""
+    k = len(rows)
+    a, b = np.triu_indices(k, 1)
+    eye = np.eye(N)[:, list(rows)]
     return a, b, np.ascontiguousarray(np.hstack([eye, eye[:, a] + eye[:, b]]))
 
 
@@ -275,7 +335,10 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     glb["_torque_into"] = numba.njit(nogil=True, inline="always")(
         clone(_torque_into, glb, tag)
     )
-    for helper in (_driven_terms, _joint_forces):
+    for helper in (
+        _forces_rows_of, _driven_terms_into, _joint_forces_into, _driven_terms,
+        _joint_forces,
+    ):  # fmt: skip
         glb[helper.__name__] = numba.njit(nogil=True)(clone(helper, glb, tag))
     dyn = jit_cached(clone(driven_dynamics, glb, tag), depends=deps)
     glb["driven_dynamics"] = dyn

@@ -106,8 +106,11 @@ class TorqueTable:
         """Torques at times ``t`` [N m], shape (len(t), n), right-continuous."""
         tt = np.asarray(t, dtype=float).ravel()
         k = self.times.size
-        i = np.searchsorted(self.times, tt, side="right") - 1
         out = np.empty((tt.size, self.n_joints))
+        if k == 1:  # a constant (zero torque, n constants): no search, no masks
+            out[:] = self.values[0]
+            return out
+        i = np.searchsorted(self.times, tt, side="right") - 1
         before = i < 0
         after = i >= k - 1
         inner = ~(before | after)
@@ -135,6 +138,10 @@ class TorqueTable:
         slope : ndarray, shape (s, n)
             Rate of change on each piece [N m/s].
         """
+        if self.times.size == 1 and not t0 < self.times[0] < t1:
+            # a constant (zero torque, n constants): one piece, what the fit gives
+            value = self.values.copy()
+            return np.zeros(0), np.array([float(t0)]), value, np.zeros_like(value)
         # sorted distinct knots (not np.unique: it imports numpy.ma, ~50 ms of start)
         inner = np.array(sorted(set(self.times[(self.times > t0) & (self.times < t1)])))
         edges = np.concatenate([[t0], inner, [t1]])
@@ -155,7 +162,7 @@ class TorqueTable:
 
     def is_zero_on(self, joint: int) -> bool:
         """True if joint ``joint`` (0-based) never gets a torque."""
-        return bool(np.all(self.values[:, joint] == 0.0))
+        return bool((self.values[:, joint] == 0.0).all())
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
