@@ -529,12 +529,13 @@ def _assemble(q, qd, idx, rv, T, sel, want_h):
     and ``g`` rows ``N + _H`` and ``N + _G`` (``h`` only if ``want_h``), the rest
     this function's workspace; ``idx``, ``rv`` are :class:`KernelParams`'s ``ints``
     and ``real``. ``sel`` (N,) bool: the joint angles ``k < n`` with ``sel[k]``
-    False (held shafts) are skipped, their rows and columns of ``M`` and entries of
-    ``h`` and ``g`` left unassembled (what :func:`_solve_rows` does not read); all
-    True gives the whole ``M``, ``h``, ``g``. Per link, the integrals of the module
-    docstring: closed forms of the link's Gram block without foreshortening, node
-    sums with it. Nothing is allocated and no array view is made (a view costs two
-    reference-count calls, more than its arithmetic here).
+    False (held shafts) are skipped, their rows of ``M`` and entries of ``h`` and
+    ``g`` left unassembled and their columns of ``M`` not valid (partial sums: what
+    :func:`_solve_rows` does not read); all True gives the whole ``M``, ``h``,
+    ``g``. Per link, the integrals of the module docstring: closed forms of the
+    link's Gram block without foreshortening, node sums with it. Nothing is
+    allocated and no array view is made (a view costs two reference-count calls,
+    more than its arithmetic here).
     """
     n = idx[_N_LINKS] & _NN
     N = idx[_N_Q] & _NN
@@ -758,11 +759,10 @@ def _assemble(q, qd, idx, rv, T, sel, want_h):
             yi = c1r * Ai - c1i * Ar + c2 * Bi
             gc = T[N + _GPHI, c]
             gp = jhr * gc
-            for ca in range(min(a, i) + 1):
-                if sel[ca]:
-                    T[c, ca] += _re4(T, ra, ca, xr, xi, yr, yi) + gp * T[N + _GPHI, ca]
-            for t in range(a - i):
-                ca = n + t
+            # row c up to the diagonal in one contiguous loop: the joints outboard
+            # of link i (columns i+1..n-1) add exact zeros (their A, B, GPHI rows
+            # are still zero), held joints' columns get partial sums (not read)
+            for ca in range(c + 1):
                 T[c, ca] += _re4(T, ra, ca, xr, xi, yr, yi) + gp * T[N + _GPHI, ca]
             for j in range(m):
                 cj = off + j
