@@ -849,10 +849,20 @@ def _applied_forces(q, qd, u, h, g, params):
     """:func:`_forces_rows` of separate ``h``, ``g`` (N,), into a new array (N,)."""
     N = q.shape[0]
     T = np.empty((N + _B + 1, N))
-    T[N + _H] = h
-    T[N + _G] = g
-    _forces_rows(q, qd, u, params.ints, params.real, T)
+    _applied_forces_into(q, qd, u, h, g, params, T)
     return T[N + _B].copy()
+
+
+@njit(cache=True)
+def _applied_forces_into(q, qd, u, h, g, params, T):
+    """``Q u - h - D qd - K q - g`` (:func:`_forces_rows`) of separate ``h``, ``g``
+    (N,) into the row ``N + _B`` of the work table ``T`` (at least ``N + _B + 1``
+    rows, N; its rows ``N + _H``, ``N + _G`` overwritten with ``h``, ``g``)."""
+    N = q.shape[0]
+    for k in range(N):
+        T[N + _H, k] = h[k]
+        T[N + _G, k] = g[k]
+    _forces_rows(q, qd, u, params.ints, params.real, T)
 
 
 @njit(**_JIT)
@@ -950,15 +960,3 @@ def _solve_rows(T, free, out):
             s -= 1
         else:
             out[k] = 0.0
-
-
-@njit(cache=True)
-def _solve_free(M, rhs, free):
-    """:func:`_solve_rows` of ``M`` (N, N) and ``rhs`` (N,), into a new array (N,)."""
-    N = rhs.shape[0]
-    T = np.empty((N + _B + 1, N))
-    T[:N] = M
-    T[N + _B] = rhs
-    out = np.empty(N)
-    _solve_rows(T, free, out)
-    return out

@@ -22,7 +22,7 @@ from flexarm._aot import Entry
 from flexarm._jit import ensure_numba
 from flexarm.dynamics import _entry, _kernels
 from flexarm.dynamics._entry import forward_dynamics_into, model_terms
-from flexarm.dynamics._kernels import _B, _G, _H, _forces_rows, _solve_rows
+from flexarm.dynamics._kernels import _B, _applied_forces_into, _solve_rows
 from flexarm.simulation import _reference
 from flexarm.simulation._jit import clone, jit_cached
 from flexarm.simulation._reference import reference_into
@@ -107,12 +107,13 @@ def _driven_terms_into(q, qd, u, free, qdd_held, params, T, qdd):  # pragma: no 
     N; overwritten) and ``qdd`` (N,) given: returns ``(M, h, g)``, writes ``qdd``.
 
     The right side ``Q u - h - D qd - K q - g - M_:h qdd_h`` goes to the row ``N +
-    _B`` of ``T`` and ``M`` to its first rows (``_kernels._solve_rows``).
+    _B`` of ``T`` and ``M`` to its first rows (``_kernels._applied_forces_into``,
+    ``_kernels._solve_rows``).
     """
     N = q.shape[0]
     n = u.shape[0]
     M, h, g = model_terms(q, qd, params)
-    _forces_rows_of(q, qd, u, h, g, params, T)
+    _applied_forces_into(q, qd, u, h, g, params, T)
     br = N + _B
     for k in range(n):
         if not free[k]:
@@ -130,16 +131,6 @@ def _driven_terms_into(q, qd, u, free, qdd_held, params, T, qdd):  # pragma: no 
     return M, h, g
 
 
-def _forces_rows_of(q, qd, u, h, g, params, T):  # pragma: no cover - compiled
-    """``Q u - h - D qd - K q - g`` (:func:`~flexarm.dynamics._kernels._forces_rows`)
-    of separate ``h``, ``g`` (N,) into the row ``N + _B`` of ``T``."""
-    N = q.shape[0]
-    for k in range(N):
-        T[N + _H, k] = h[k]
-        T[N + _G, k] = g[k]
-    _forces_rows(q, qd, u, params.ints, params.real, T)
-
-
 def _joint_forces(q, qd, qdd, M, h, g, params):  # pragma: no cover - compiled
     """``M qdd + h + D qd + K q + g`` [N m, N], shape (N,), what ``Q u`` must equal,
     from the model's terms ``M``, ``h``, ``g`` at ``(q, qd)``."""
@@ -153,7 +144,7 @@ def _joint_forces_into(q, qd, qdd, M, h, g, params, T, out):  # pragma: no cover
     """:func:`_joint_forces` into ``out`` (N,), with a work table ``T`` (at least
     ``N + _B + 1`` rows, N; overwritten)."""
     N = q.shape[0]
-    _forces_rows_of(q, qd, qdd[:0], h, g, params, T)  # -(h + D qd + K q + g)
+    _applied_forces_into(q, qd, qdd[:0], h, g, params, T)  # -(h + D qd + K q + g)
     br = N + _B
     for a in range(N):
         acc = -T[br, a]
@@ -336,8 +327,7 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
         clone(_torque_into, glb, tag)
     )
     for helper in (
-        _forces_rows_of, _driven_terms_into, _joint_forces_into, _driven_terms,
-        _joint_forces,
+        _driven_terms_into, _joint_forces_into, _driven_terms, _joint_forces,
     ):  # fmt: skip
         glb[helper.__name__] = numba.njit(nogil=True)(clone(helper, glb, tag))
     dyn = jit_cached(clone(driven_dynamics, glb, tag), depends=deps)
