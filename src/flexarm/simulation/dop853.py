@@ -36,6 +36,7 @@ import importlib.util
 import math
 import sys
 from collections.abc import Callable, Sequence
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -70,6 +71,15 @@ def dop853_coefficients() -> tuple[FloatArray, ...]:
         dense-output coefficients (the last four rows of ``A`` and ``C`` are the extra
         stages of the dense output).
     """
+    return tuple(a.copy() for a in _tableau())
+
+
+@cache
+def _tableau() -> tuple[FloatArray, ...]:
+    """:func:`dop853_coefficients`, read once per process and shared by every run
+    (reading the file costs about 0.3 ms, a tenth of a short run; issue 11 goal 2):
+    the compiled steps only read them, and nothing else may write them (a read-only
+    array would be another type to the compiled code)."""
     c = _scipy_dop853_module()
     return tuple(
         np.ascontiguousarray(np.asarray(a, dtype=np.float64))
@@ -347,7 +357,7 @@ class Dop853Integrator(_driver.Integrator):
 
     def _workspace(self, n: int) -> tuple[Any, ...]:
         # the coefficients, then the last step's dense output F (7, n) and its y
-        return (*dop853_coefficients(), np.zeros((7, n)), np.zeros(n))
+        return (*_tableau(), np.zeros((7, n)), np.zeros(n))
 
 
 _NAMESPACE = globals()
