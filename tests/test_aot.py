@@ -139,6 +139,17 @@ def test_off_when_disabled_or_left_to_numba(monkeypatch: pytest.MonkeyPatch) -> 
     assert _aot.aot_dir() is None
 
 
+def test_only_modules_importable_by_their_name_are_nameable() -> None:
+    import types
+
+    from flexarm.dynamics import _entry
+
+    assert _aot.nameable(_entry)
+    made = types.ModuleType("flexarm.dynamics._entry")  # same name, not the module
+    assert not _aot.nameable(made)
+    assert not _aot.nameable(types.ModuleType("flexarm_made_at_run_time"))
+
+
 @needs_build
 def test_a_built_entry_gives_the_jits_results_without_numba(aot_cache: Path) -> None:
     args = _args()

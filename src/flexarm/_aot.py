@@ -56,6 +56,7 @@ __all__ = [
     "build_pending",
     "dispatcher_of",
     "enabled",
+    "nameable",
     "type_key",
 ]
 
@@ -191,6 +192,13 @@ def _key(value: Any) -> Any:
 
 
 # ------------------------------------------------------------------ the entries
+def nameable(module: Any) -> bool:
+    """True when ``module`` is what importing its name gives, so that an
+    :class:`Entry`'s recipe (and a build process) can name it; a kernel module made
+    at run time (not in ``sys.modules`` under its name) runs on the JIT only."""
+    return sys.modules.get(getattr(module, "__name__", "")) is module
+
+
 class Entry:
     """A compiled entry point: built ahead of time when there is a build, else JIT.
 

@@ -11,14 +11,13 @@ files so that an edited kernel is never served stale from the disk cache.
 from __future__ import annotations
 
 import importlib
-import sys
 import types
 from functools import cache
 from typing import Any
 
 import numpy as np
 
-from flexarm._aot import Entry
+from flexarm._aot import Entry, nameable
 from flexarm._jit import ensure_numba
 from flexarm.dynamics import _entry, _kernels
 from flexarm.dynamics._entry import forward_dynamics_into, model_terms
@@ -350,7 +349,7 @@ def entry(kernels: types.ModuleType, name: str) -> Any:
     """``compiled(kernels)[name]`` as called from Python: an
     :class:`~flexarm._aot.Entry`, built ahead of time when there is a build, for a
     kernel module importable by its name (else the JIT's dispatcher)."""
-    if sys.modules.get(kernels.__name__) is not kernels:
+    if not nameable(kernels):
         return compiled(kernels)[name]
     return Entry((__name__, "jit_function", kernels.__name__, name))
 

@@ -14,13 +14,12 @@ from __future__ import annotations
 
 import importlib
 import math
-import sys
 from functools import cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from flexarm._aot import Entry
+from flexarm._aot import Entry, nameable
 from flexarm._typing import FloatArray
 from flexarm.exceptions import ParameterError
 from flexarm.simulation._driver import Integrator
@@ -93,10 +92,9 @@ def _arm_integrator(method: str, kernels: Any, driven: bool) -> Integrator:
 
     drive = "driven" if driven else "plain"
     cls: type[Integrator] = RadauIntegrator if method == "radau" else Dop853Integrator
-    name = getattr(kernels, "__name__", "")
-    if sys.modules.get(name) is not kernels:  # not importable: JIT only
+    if not nameable(kernels):
         return cls(jit_step(method, kernels, drive))
-    return cls(Entry((__name__, "jit_step", method, name, drive)))
+    return cls(Entry((__name__, "jit_step", method, kernels.__name__, drive)))
 
 
 def jit_step(method: str, kernels: Any, drive: str) -> Any:

@@ -447,7 +447,8 @@ def modal_basis(
     q_ref = np.array(q0, dtype=float)
     q_ref[n_links:] = 0.0
     M0 = _arm_rhs.energy_mass_matrix(q_ref, params, rows=idx)
-    K0 = np.asarray(params.stiffness_matrix, dtype=float)[np.ix_(idx, idx)]
+    # K and D are diagonal (MODEL.md §4; assemble_model refuses a full modal K)
+    K0 = np.diag(np.asarray(params.stiffness_diag, dtype=float)[idx])
     D0 = np.diag(np.asarray(params.damping_diag, dtype=float)[idx])
 
     def basis(
