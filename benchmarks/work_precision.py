@@ -19,7 +19,9 @@ compiled ``auto``, ``dop853``, ``radau``, ``modal`` (the Table 1 arm held); SciP
 ``solve_ivp`` RK45, DOP853 and Radau with the plain NumPy right-hand side (the
 kernels' ``py_func``, the baseline) and with the jitted kernel. flexarm times are the
 best of 3 after a warm-up; SciPy's single runs, skipped at tighter tolerances once a
-run reached ``BUDGET`` s (such a run is stopped there and not drawn). The ratio
+run reached ``BUDGET`` s (such a run is stopped there and not drawn). The runs go
+one tolerance at a time, flexarm's beside SciPy's, so that the host's drift over
+minutes (up to 2x here) falls on both sides of a ratio alike. The ratio
 "ahead" is, for each baseline point, its wall
 time over flexarm ``auto``'s at the same error (log-log interpolation; points more
 accurate than every ``auto`` run compare with its most accurate one).
@@ -159,35 +161,39 @@ def main(argv: list[str]) -> int:
         methods = ["auto", "dop853", "radau"]
         if shafts == "held" and model.n_links == 2:
             methods.append("modal")
-        for meth in methods:
-            pts = []
-            for rtol in tols:
+        baselines = [
+            (kname, kernel, meth)
+            for kname, kernel in (("NumPy", py_fd), ("jitted", _entry.forward_dynamics))
+            for meth in ("RK45", "DOP853", "Radau")
+        ]
+        over: set[str] = set()
+        # one tolerance at a time, flexarm's runs beside SciPy's: the host's speed
+        # drifts over minutes, so the ratio compares runs made seconds apart
+        for rtol in tols:
+            for meth in methods:
                 wall, q, used = flexarm_run(model, shafts, T, q0, qd0, meth, rtol)
                 err = float(np.max(np.abs(q - ref)))
-                pts.append((err, wall))
+                curves.setdefault(f"flexarm {meth}", []).append((err, wall))
                 print(f"  flexarm {meth:6s} ({used:12s}) rtol {rtol:7.0e}: error "
                       f"{err:9.2e}, {wall * 1e3:9.2f} ms", flush=True)  # fmt: skip
-            curves[f"flexarm {meth}"] = pts
-        for kname, kernel in (("NumPy", py_fd), ("jitted", _entry.forward_dynamics)):
-            for meth in ("RK45", "DOP853", "Radau"):
-                pts = []
-                for rtol in tols:
-                    wall, q = scipy_run(
-                        model, shafts, T, q0, qd0, te, meth, rtol, kernel
+            for kname, kernel, meth in baselines:
+                name = f"SciPy {meth} + {kname}"
+                pts = curves.setdefault(name, [])
+                if name in over:
+                    continue
+                wall, q = scipy_run(model, shafts, T, q0, qd0, te, meth, rtol, kernel)
+                if q is not None:
+                    err = float(np.max(np.abs(q - ref)))
+                    pts.append((err, wall))
+                    print(f"  SciPy {meth:6s} + {kname:6s} rtol {rtol:7.0e}: error "
+                          f"{err:9.2e}, {wall:9.3f} s", flush=True)  # fmt: skip
+                if wall > BUDGET:
+                    over.add(name)
+                    print(
+                        f"  SciPy {meth} + {kname}: over {BUDGET:g} s, tighter "
+                        "tolerances skipped",
+                        flush=True,
                     )
-                    if q is not None:
-                        err = float(np.max(np.abs(q - ref)))
-                        pts.append((err, wall))
-                        print(f"  SciPy {meth:6s} + {kname:6s} rtol {rtol:7.0e}: error "
-                              f"{err:9.2e}, {wall:9.3f} s", flush=True)  # fmt: skip
-                    if wall > BUDGET:
-                        print(
-                            f"  SciPy {meth} + {kname}: over {BUDGET:g} s, tighter "
-                            "tolerances skipped",
-                            flush=True,
-                        )
-                        break
-                curves[f"SciPy {meth} + {kname}"] = pts
         base_np = [pt for k, v in curves.items() if k.endswith("NumPy") for pt in v]
         base_jit = [pt for k, v in curves.items() if k.endswith("jitted") for pt in v]
         r_np = ahead(base_np, curves["flexarm auto"])
