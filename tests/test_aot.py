@@ -150,6 +150,38 @@ def test_only_modules_importable_by_their_name_are_nameable() -> None:
     assert not _aot.nameable(types.ModuleType("flexarm_made_at_run_time"))
 
 
+def test_a_lock_left_by_a_gone_process_is_taken_over(tmp_path: Path) -> None:
+    lock = tmp_path / "build.lock"
+    child = [sys.executable, "-c", "import os; print(os.getpid())"]
+    gone = subprocess.run(child, capture_output=True, text=True, check=True).stdout
+    lock.write_text(gone.strip())
+    assert _aot._lock_left(lock, lock.stat().st_mtime)
+    lock.write_text(str(os.getpid()))  # alive: wait for it
+    assert not _aot._lock_left(lock, lock.stat().st_mtime)
+    lock.write_text("")  # just made
+    assert not _aot._lock_left(lock, lock.stat().st_mtime)
+    assert _aot._lock_left(lock, lock.stat().st_mtime + _aot._STALE_LOCK + 1.0)
+    lock.write_text(gone.strip())
+    with _aot._build_lock(tmp_path):  # does not wait for the gone process
+        assert lock.read_text() == str(os.getpid())
+    assert not lock.exists()
+
+
+def test_the_build_log_starts_afresh_once_large(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    started = []
+    monkeypatch.setattr(subprocess, "Popen", lambda *a, **k: started.append(k))
+    log = tmp_path / "build.log"
+    log.write_bytes(b"x" * 10)
+    _aot._spawn_builder(tmp_path)
+    assert log.stat().st_size == 10  # appended to
+    log.write_bytes(b"x" * (_aot._LOG_LIMIT + 1))
+    _aot._spawn_builder(tmp_path)
+    assert log.stat().st_size == 0  # past the limit: a new log
+    assert len(started) == 2
+
+
 @needs_build
 def test_a_built_entry_gives_the_jits_results_without_numba(aot_cache: Path) -> None:
     args = _args()

@@ -68,8 +68,11 @@ _EXTRA_SOURCES = ("_jit.py", "_aot.py")
 _SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]
 _PREFIX = "flexarm_aot_"
 _LOCK_NAME = "build.lock"
-#: A build lock older than this [s] is taken as left by a killed build.
+#: A build lock older than this [s], or whose process is gone, is taken as left by
+#: a killed build.
 _STALE_LOCK = 3600.0
+#: ``build.log`` starts afresh past this size [bytes].
+_LOG_LIMIT = 1 << 20
 
 
 def enabled() -> bool:
@@ -346,7 +349,10 @@ def _spawn_builder(directory: Path) -> None:
     import subprocess
 
     with contextlib.suppress(OSError):
-        log = open(directory / "build.log", "ab")
+        path = directory / "build.log"
+        # kept short: a new log once it has grown past _LOG_LIMIT bytes
+        large = path.exists() and path.stat().st_size > _LOG_LIMIT
+        log = open(path, "wb" if large else "ab")
         with log:
             subprocess.Popen(
                 [sys.executable, "-m", "flexarm._aot"],
@@ -396,7 +402,7 @@ def _build_lock(directory: Path) -> Any:
             break
         except FileExistsError:
             with contextlib.suppress(OSError):
-                if time.time() - lock.stat().st_mtime > _STALE_LOCK:
+                if _lock_left(lock, time.time()):
                     lock.unlink()
                     continue
             time.sleep(0.5)
@@ -407,6 +413,24 @@ def _build_lock(directory: Path) -> Any:
     finally:
         with contextlib.suppress(OSError):
             lock.unlink()
+
+
+def _lock_left(lock: Path, now: float) -> bool:
+    """True if the build lock ``lock`` was left behind: its process (the pid it
+    holds) is gone, or it is older than :data:`_STALE_LOCK` [s]. Raises OSError
+    when the lock cannot be read (taken away meanwhile)."""
+    if now - lock.stat().st_mtime > _STALE_LOCK:
+        return True
+    text = lock.read_text().strip()
+    if not text.isdigit():  # just made, its pid not yet written
+        return False
+    try:
+        os.kill(int(text), 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:  # alive, another user's
+        return False
+    return False
 
 
 def _build_request(directory: Path, request: Path) -> Path | None:
