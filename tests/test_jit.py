@@ -76,3 +76,26 @@ def test_flexarm_modes_imports_neither_numba_nor_scipy():
         np.testing.assert_allclose(
             link["frequencies_hz"], lm.frequencies_hz, rtol=1e-14
         )
+
+
+def test_a_compile_hook_hears_each_fresh_outermost_compile_once() -> None:
+    from flexarm import _jit
+
+    heard: list[str] = []
+    _jit.on_compile(heard.append)
+    numba = _jit.ensure_numba()
+    try:
+
+        @numba.njit(cache=False)
+        def callee(x):
+            return x + 1.0
+
+        @numba.njit(cache=False)
+        def caller(x):
+            return callee(x) * 2.0
+
+        assert caller(1.0) == 4.0  # compiles caller, and callee inside it
+        assert caller(2.0) == 6.0  # compiled already
+        assert [name.rsplit(".", 1)[-1] for name in heard] == ["caller"]
+    finally:
+        _jit._COMPILE_HOOKS.remove(heard.append)

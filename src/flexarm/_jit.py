@@ -13,6 +13,8 @@ Two tools every stage with compiled code uses:
   milliseconds as Python). Inside :func:`interpreted` (``flexarm modes`` uses it),
   or with the environment variable ``FLEXARM_JIT=0``, kernels run as the same Python
   code; their results agree with the compiled ones to rounding (a few 1e-16).
+* :func:`on_compile` — a hook called when numba compiles afresh (a cache miss), for
+  the command line's notice that a first run compiles.
 * :func:`njit` — ``numba.njit`` for a module-level function, deferred until numba is
   first needed (:func:`ensure_numba`), so that importing a module with compiled
   code does not import numba: a command whose kernels load ahead-of-time compiled
@@ -44,6 +46,7 @@ __all__ = [
     "jit_cached",
     "kernel",
     "njit",
+    "on_compile",
     "on_numba",
     "resolved",
 ]
@@ -258,6 +261,46 @@ def on_numba(install: Callable[[], None]) -> None:
         _EXTENSIONS.append(install)
         if _ACTIVE:
             ensure_numba()
+
+
+_COMPILE_HOOKS: list[Callable[[str], None]] = []
+
+
+def on_compile(hook: Callable[[str], None]) -> None:
+    """Call ``hook(name)`` whenever numba starts to compile afresh (not a load from
+    numba's disk cache, nor a module built ahead of time) the function a call from
+    Python needs: the outermost compile only, not the callees it compiles on the
+    way; ``name`` is that function's qualified name. An exception in ``hook`` is
+    ignored. Installed when numba comes in (:func:`on_numba`); a hook is kept for
+    the process."""
+    with _LOCK:
+        _COMPILE_HOOKS.append(hook)
+        if len(_COMPILE_HOOKS) == 1:
+            on_numba(_listen_to_compiles)
+
+
+def _listen_to_compiles() -> None:
+    """Register the listener of numba's ``numba:compile`` events (numba's event API:
+    a compile, after a cache miss) that calls the :func:`on_compile` hooks."""
+    from numba.core import event
+
+    depth = threading.local()  # compiles nest: a callee compiles inside its caller
+
+    class _Outermost(event.Listener):  # type: ignore[misc]
+        def on_start(self, ev: Any) -> None:
+            level = getattr(depth, "n", 0)
+            depth.n = level + 1
+            if level == 0:
+                func = getattr(ev.data.get("dispatcher"), "py_func", None)
+                name = str(getattr(func, "__qualname__", ""))
+                for hook in list(_COMPILE_HOOKS):
+                    with contextlib.suppress(Exception):
+                        hook(name)
+
+        def on_end(self, ev: Any) -> None:
+            depth.n = max(0, getattr(depth, "n", 1) - 1)
+
+    event.register("numba:compile", _Outermost())
 
 
 def ensure_numba() -> Any:

@@ -80,3 +80,15 @@ def test_progress_bar_draws_only_on_terminals_after_the_delay():
     late = ProgressBar(0.0, 10.0, stream=io.StringIO(), delay=3600.0, force=True)
     late(5.0)
     assert not late.drawn
+
+
+def test_progress_bar_estimates_the_time_left_from_the_rate_after_its_first_report():
+    bar = ProgressBar(0.0, 10.0, stream=io.StringIO(), force=True)
+    bar(1.0)  # the first report: after a first run's compile, say
+    assert bar._first is not None
+    assert "~? s left" in bar.render(1.0, bar._first[1])
+    bar._first = (0.1, 48.0)  # 10 % done after 48 s, of which the compile
+    # 1 s for the next 10 %: 8 s for the last 80 % (not 48 s per 10 %)
+    assert bar.left(0.2, 49.0) == pytest.approx(8.0)
+    assert "~8.0 s left" in bar.render(2.0, 49.0)
+    assert bar.left(1.0, 60.0) == 0.0

@@ -23,6 +23,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
+from flexarm import _jit
 from flexarm.exceptions import (
     FlexarmError,
     FlexarmWarning,
@@ -31,6 +32,33 @@ from flexarm.exceptions import (
 )
 
 _default_showwarning = warnings.showwarning
+
+
+class _CompileNotice:
+    """The one line a command draws on a terminal when numba must compile its
+    kernels (a first run after an installation or an update, 30-60 s on 2 cores,
+    silent otherwise; redirected output stays clean, as with the progress bar).
+    Armed by :func:`main` for the run of one command, drawn once."""
+
+    def __init__(self) -> None:
+        self.armed = False
+
+    def __call__(self, name: str) -> None:
+        stream = sys.stderr
+        isatty = getattr(stream, "isatty", None)
+        if not self.armed or isatty is None or not isatty():
+            return
+        self.armed = False
+        print(
+            "flexarm: compiling the kernels for this machine, once (30-60 s); later "
+            "runs load them from the cache",
+            file=stream,
+            flush=True,
+        )
+
+
+_COMPILE_NOTICE = _CompileNotice()
+_jit.on_compile(_COMPILE_NOTICE)  # numba is not imported here: installed with it
 
 __all__ = ["SUBCOMMANDS", "build_parser", "main"]
 
@@ -206,7 +234,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             # flexarm's warnings are notices to the user here: shown, one line each
             warnings.simplefilter("default", FlexarmWarning)
             warnings.showwarning = _show_warning
-            return int(args._run(args))
+            _COMPILE_NOTICE.armed = True
+            try:
+                return int(args._run(args))
+            finally:
+                _COMPILE_NOTICE.armed = False
     except (ParameterError, OSError, MissingExtraError) as err:
         # incl. ConfigError, FileNotFoundError; an extra to install
         status, err_ = 2, err

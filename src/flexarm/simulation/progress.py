@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from typing import TextIO
@@ -85,17 +86,31 @@ class ProgressBar(_TerminalLine):
         self.width = int(width)
         self.label = label
         self.counter = counter
+        self._first: tuple[float, float] | None = None  # (fraction, wall s)
 
     def fraction(self, t: float) -> float:
         """Fraction of the span done at simulated time ``t``, in [0, 1]."""
         span = self.t_end - self.t_start
         return min(1.0, max(0.0, (t - self.t_start) / span)) if span > 0 else 1.0
 
+    def left(self, f: float, elapsed: float) -> float:
+        """Wall seconds [s] still to go at the fraction ``f`` done after ``elapsed``
+        s: at the rate since the first report (:meth:`__call__`), so that what came
+        before it (a first run's compile of the kernels, 30-60 s) does not count;
+        NaN until a report after the first."""
+        if f >= 1.0:
+            return 0.0
+        f0, e0 = self._first if self._first is not None else (0.0, 0.0)
+        if f > f0 and elapsed > e0:
+            return (elapsed - e0) * (1.0 - f) / (f - f0)
+        return math.nan
+
     def render(self, t: float, elapsed: float) -> str:
         """The bar text for simulated time ``t`` after ``elapsed`` wall seconds."""
         f = self.fraction(t)
         full = round(f * self.width)
-        eta = elapsed * (1.0 - f) / f if f > 0 else float("nan")
+        eta = self.left(f, elapsed)
+        to_go = f"~{eta:.1f} s left" if math.isfinite(eta) else "~? s left"
         where = (
             f"t = {t:.3g}/{self.t_end:.3g} s"
             if self.counter is None
@@ -103,11 +118,13 @@ class ProgressBar(_TerminalLine):
         )
         return (
             f"\r{self.label} [{'#' * full}{'.' * (self.width - full)}] {100 * f:5.1f}% "
-            f"{where}, {elapsed:.1f} s elapsed, ~{eta:.1f} s left"
+            f"{where}, {elapsed:.1f} s elapsed, {to_go}"
         )
 
     def __call__(self, t: float) -> None:
         """Report that the integration has reached simulated time ``t`` [s]."""
+        if self._first is None:
+            self._first = (self.fraction(t), time.perf_counter() - self._t0)
         elapsed = self._elapsed()
         if elapsed is not None:
             self._draw(self.render(t, elapsed))
