@@ -284,7 +284,8 @@ def test_without_pycc_a_build_fails_softly(
 
 def _simulations(out: Path) -> str:
     """A script: the twelve runs (undamped, damped; held, free; DOP853, Radau,
-    modal), their samples into ``out`` (npz), and whether it imported numba (the
+    modal), their samples into ``out`` (npz), with the joint positions of a run
+    with the consistent kinematics, and whether it imported numba (the
     link modes as Python: compiled, they would import it)."""
     return (
         "import sys, numpy as np\n"
@@ -304,6 +305,10 @@ def _simulations(out: Path) -> str:
         "            key = f'{damping}-{shafts}-{method}'\n"
         "            res[key] = np.column_stack([sol.t, sol.q.T, sol.qd.T,\n"
         "                                        sol.kinetic_energy])\n"
+        "with interpreted():\n"
+        "    model = assemble_model(arm, kinematics='consistent')\n"
+        "sol = simulate(model, 0.2, scenario='paper', sample_rate=200.0)\n"
+        "res['consistent-positions'] = sol.joint_positions.reshape(-1)\n"
         f"np.savez({str(out)!r}, **res)\n"
         "print(sorted(m for m in ('numba', 'llvmlite') if m in sys.modules))\n"
     )

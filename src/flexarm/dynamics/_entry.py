@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from flexarm._aot import Entry
 from flexarm._jit import njit
 from flexarm.dynamics import _consistent, _kernels
 from flexarm.dynamics._consistent import joint_positions, joint_positions_series
@@ -51,9 +52,17 @@ __all__ = [
     "gravity_forces",
     "joint_positions",
     "joint_positions_series",
+    "joint_positions_series_entry",
     "mass_matrix",
     "model_terms",
 ]
+
+#: :func:`joint_positions_series` as called from Python (a solution's positions with
+#: ``kinematics="consistent"``): built ahead of time when there is a build
+#: (:mod:`flexarm._aot`), so that such a run's output imports no numba either.
+joint_positions_series_entry = Entry(
+    ("flexarm._aot", "dispatcher_of", _consistent.__name__, "joint_positions_series")
+)
 
 #: Source files the compiled entry points depend on (this one, the kernels').
 SOURCES: tuple[str, ...] = (__file__, str(_kernels.__file__), str(_consistent.__file__))

@@ -335,7 +335,7 @@ class Solution:
         """
         n = self.n_links
         if self.model.kinematics != "small-slope":
-            r = self.model.kernels.joint_positions_series(
+            r = self.model.kernels.joint_positions_series_entry(
                 np.ascontiguousarray(self.q), self.model.kernel_params
             )
             return np.stack([r.real, r.imag], axis=1)
