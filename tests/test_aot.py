@@ -340,7 +340,7 @@ def test_simulations_with_built_modules_are_the_jits_bit_for_bit(
     jit = np.load(tmp_path / "jit.npz")
     aot = np.load(tmp_path / "aot.npz")
     assert sorted(jit.files) == sorted(aot.files)
-    assert len(jit.files) == 12
+    assert len(jit.files) == 13  # twelve runs and the consistent positions
     for name in jit.files:
         assert jit[name].shape == aot[name].shape
         assert jit[name].shape[0] > 10
