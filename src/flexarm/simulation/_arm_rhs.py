@@ -320,7 +320,10 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     numba = ensure_numba()
     glb = dict(globals())
     glb["forward_dynamics_into"] = kernels.forward_dynamics_into
-    glb["model_terms"] = kernels.model_terms
+    # the model's terms inlined (numba IR) into the energies and the held shafts'
+    # terms: a run compiles no model_terms entry of its own, only links the
+    # assembler (the first run's compile time, issue 11 goal 5; the same M, h, g)
+    glb["model_terms"] = _inlined(kernels.model_terms)
     tag = kernels.__name__.rsplit(".", 1)[-1].lstrip("_")  # "entry"
     # compiled into their callers; the torque inlined (arm_rhs is hot)
     glb["_torque_into"] = numba.njit(nogil=True, inline="always")(
@@ -334,8 +337,12 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     glb["driven_dynamics"] = dyn
     forces = jit_cached(clone(joint_forces, glb, tag), depends=deps)
     glb["joint_forces"] = forces
+    # the kernel inlined into the free shafts' right-hand side: one library fewer
+    # that links (and re-optimises) the assembler (issue 11 goal 5); its work table
+    # lives in arm_rhs's frame (_kernels._work_table)
+    free_glb = {**glb, "forward_dynamics_into": _inlined(kernels.forward_dynamics_into)}
     return {
-        "arm_rhs": jit_cached(clone(arm_rhs, glb, tag), depends=deps),
+        "arm_rhs": jit_cached(clone(arm_rhs, free_glb, tag), depends=deps),
         "driven_rhs": jit_cached(clone(driven_rhs, glb, tag), depends=deps),
         "driven_dynamics": dyn,
         "joint_forces": forces,
@@ -343,6 +350,13 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
         "kinetic_energies": jit_cached(clone(kinetic_energies, glb, tag), depends=deps),
         "depends": deps,
     }
+
+
+def _inlined(kernel: Any) -> Any:
+    """``kernel`` (a numba entry point) as a function inlined at numba IR level into
+    its jitted callers (never compiled on its own)."""
+    numba = ensure_numba()
+    return numba.njit(nogil=True, inline="always")(kernel.py_func)
 
 
 @cache

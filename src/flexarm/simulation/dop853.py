@@ -96,11 +96,13 @@ def _scipy_dop853_module() -> Any:
 
 
 # ---------------------------------------------------------------- compiled parts
-def _dop853_chunk(
-    state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps, y_limit,
-    data, A, B, C, E3, E5, D, F, y_old,
+def _dop853_step(
+    begin, state, y, f, t_eval, out, i_stop, stops, t0, t_bound, rtol, atol, h_max,
+    first_step, max_steps, y_limit, data, A, B, C, E3, E5, D, F, y_old,
 ):  # pragma: no cover - compiled  # fmt: skip
-    """Advance until samples ``< i_stop`` are filled or the run ends or fails.
+    """A chunk of a run, after its start if ``begin``: the method's one compiled
+    entry (:class:`~flexarm.simulation._driver.Integrator`). It advances until
+    samples ``< i_stop`` are filled or the run ends or fails.
 
     A step fills every sample it covers, also those at or past ``i_stop``; samples
     before the current time that are still empty (a new block of output times,
@@ -113,6 +115,8 @@ def _dop853_chunk(
     formed; ``y``, ``f`` (n,) are the current state and derivative (updated in place);
     ``out`` (n_t, n) receives the samples; ``stops`` (n_seg,) ascending, last = t_end.
     """
+    if begin:
+        _dop853_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state)
     n = y.shape[0]
     n_t = t_eval.shape[0]
     if state[10] != 0.0:
@@ -293,20 +297,6 @@ def _dop853_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state)
     state[10] = 0.0
 
 
-def _dop853_step(
-    begin, state, y, f, t_eval, out, i_stop, stops, t0, t_bound, rtol, atol, h_max,
-    first_step, max_steps, y_limit, data, A, B, C, E3, E5, D, F, y_old,
-):  # pragma: no cover - compiled  # fmt: skip
-    """A chunk of a run, after its start if ``begin``: the method's one compiled
-    entry (:class:`~flexarm.simulation._driver.Integrator`)."""
-    if begin:
-        _dop853_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state)
-    _dop853_chunk(
-        state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps,
-        y_limit, data, A, B, C, E3, E5, D, F, y_old,
-    )  # fmt: skip
-
-
 def _rhs(t, y, seg, data, out):  # pragma: no cover - placeholder, replaced per compile
     raise NotImplementedError
 
@@ -342,7 +332,7 @@ class Dop853Integrator(_driver.Integrator):
     """
 
     #: ``[t, h_abs, i_next, seg, nfev, n_accepted, n_rejected, status, t_old,
-    #: h_old, dense]`` (see ``_dop853_chunk``).
+    #: h_old, dense]`` (see ``_dop853_step``).
     n_state = 11
 
     def _workspace(self, n: int) -> tuple[Any, ...]:
@@ -353,11 +343,10 @@ class Dop853Integrator(_driver.Integrator):
 _NAMESPACE = globals()
 _COMPILED_NAMES = (
     "_rms", "_initial_step", "_advance", "_stages", "_dense_sample", "_dop853_start",
-    "_dop853_chunk", "_dop853_step",
+    "_dop853_step",
 )  # fmt: skip
 _INLINE = (
     "_rms", "_initial_step", "_advance", "_stages", "_dense_sample", "_dop853_start",
-    "_dop853_chunk",
 )  # fmt: skip
 
 

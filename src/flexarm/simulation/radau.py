@@ -341,11 +341,14 @@ def _radau_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state, 
     state[13] = 1.0  # Jacobian evaluations
 
 
-def _radau_chunk(
-    state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps, y_limit,
-    data, J, LUr, pivr, LUc, pivc, Q, T, TI, c, E, P, mus, y_old,
-):  # fmt: skip
-    """Advance until samples ``< i_stop`` are filled or the run ends or fails.
+def _radau_step(
+    begin, state, y, f, t_eval, out, i_stop, stops, t0, t_bound, rtol, atol, h_max,
+    first_step, max_steps, y_limit, data, J, LUr, pivr, LUc, pivc, Q, T, TI, c, E, P,
+    mus, y_old,
+):  # pragma: no cover - compiled  # fmt: skip
+    """A chunk of a run, after its start if ``begin``: the method's one compiled
+    entry (:class:`~flexarm.simulation._driver.Integrator`). It advances until
+    samples ``< i_stop`` are filled or the run ends or fails.
 
     ``state`` (float64, 18) = [t, h_abs, i_next, seg, nfev, n_accepted, n_rejected,
     status, h_old, err_old, jac_current, lu_valid, have_poly, njev, h_lu, nlu,
@@ -356,6 +359,8 @@ def _radau_chunk(
     :meth:`~flexarm.simulation._driver.Integrator.run`) are filled first from that
     interpolant.
     """
+    if begin:
+        _radau_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state, J)
     n = y.shape[0]
     if state[17] != 0.0:
         i_next = int(state[2])
@@ -548,21 +553,6 @@ def _radau_chunk(
     state[17] = h_step
 
 
-def _radau_step(
-    begin, state, y, f, t_eval, out, i_stop, stops, t0, t_bound, rtol, atol, h_max,
-    first_step, max_steps, y_limit, data, J, LUr, pivr, LUc, pivc, Q, T, TI, c, E, P,
-    mus, y_old,
-):  # pragma: no cover - compiled  # fmt: skip
-    """A chunk of a run, after its start if ``begin``: the method's one compiled
-    entry (:class:`~flexarm.simulation._driver.Integrator`)."""
-    if begin:
-        _radau_start(y, f, t0, t_bound, rtol, atol, h_max, first_step, data, state, J)
-    _radau_chunk(
-        state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps,
-        y_limit, data, J, LUr, pivr, LUc, pivc, Q, T, TI, c, E, P, mus, y_old,
-    )  # fmt: skip
-
-
 def _radau_sample(out, i, t_sample, t, h, y, Q):  # pragma: no cover - compiled
     """``out[i] = y(t_sample)`` from the collocation polynomial ``Q`` (n, 3) of the
     step ``h`` from ``(t, y)``: ``y + Q [x, x^2, x^3]``, ``x = (t_sample - t) / h``."""
@@ -615,12 +605,12 @@ _NAMESPACE = globals()
 _COMPILED_NAMES = (
     "_rms", "_initial_step", "_advance", "_lu_factor", "_lu_solve", "_fd_jacobian",
     "_factor_systems", "_newton", "_newton_start", "_predict_factor", "_radau_sample",
-    "_radau_start", "_radau_chunk", "_radau_step",
+    "_radau_start", "_radau_step",
 )  # fmt: skip
 # inlined into their callers (see compile_around; measured ~22 s -> ~16 s for the arm)
 _INLINE = (
     "_newton", "_fd_jacobian", "_initial_step", "_rms", "_advance", "_radau_sample",
-    "_radau_start", "_radau_chunk",
+    "_radau_start",
 )  # fmt: skip
 
 
