@@ -317,7 +317,6 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
         __file__,
     )
     deps = tuple(dict.fromkeys(files))
-    numba = ensure_numba()
     glb = dict(globals())
     glb["forward_dynamics_into"] = kernels.forward_dynamics_into
     # the model's terms inlined (numba IR) into the energies and the held shafts'
@@ -326,13 +325,13 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     glb["model_terms"] = _inlined(kernels.model_terms)
     tag = kernels.__name__.rsplit(".", 1)[-1].lstrip("_")  # "entry"
     # compiled into their callers; the torque inlined (arm_rhs is hot)
-    glb["_torque_into"] = numba.njit(nogil=True, inline="always")(
-        clone(_torque_into, glb, tag)
-    )
+    glb["_torque_into"] = _inlined(clone(_torque_into, glb, tag))
+    # the helpers inlined into the entries below: each separately compiled one
+    # that reaches the assembler would link and re-optimise it (issue 11 goal 5)
     for helper in (
         _driven_terms_into, _joint_forces_into, _driven_terms, _joint_forces,
     ):  # fmt: skip
-        glb[helper.__name__] = numba.njit(nogil=True)(clone(helper, glb, tag))
+        glb[helper.__name__] = _inlined(clone(helper, glb, tag))
     dyn = jit_cached(clone(driven_dynamics, glb, tag), depends=deps)
     glb["driven_dynamics"] = dyn
     forces = jit_cached(clone(joint_forces, glb, tag), depends=deps)
@@ -352,11 +351,11 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     }
 
 
-def _inlined(kernel: Any) -> Any:
-    """``kernel`` (a numba entry point) as a function inlined at numba IR level into
-    its jitted callers (never compiled on its own)."""
+def _inlined(func: Any) -> Any:
+    """``func`` (a Python function or a numba entry point's) inlined at numba IR
+    level into its jitted callers, never compiled on its own."""
     numba = ensure_numba()
-    return numba.njit(nogil=True, inline="always")(kernel.py_func)
+    return numba.njit(nogil=True, inline="always")(getattr(func, "py_func", func))
 
 
 @cache
