@@ -340,9 +340,11 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
     # that links (and re-optimises) the assembler (issue 11 goal 5); its work table
     # lives in arm_rhs's frame (_kernels._work_table)
     free_glb = {**glb, "forward_dynamics_into": _inlined(kernels.forward_dynamics_into)}
+    # and the driven dynamics into the driven right-hand side (the same reason)
+    driven_glb = {**glb, "driven_dynamics": _inlined(clone(driven_dynamics, glb, tag))}
     return {
         "arm_rhs": jit_cached(clone(arm_rhs, free_glb, tag), depends=deps),
-        "driven_rhs": jit_cached(clone(driven_rhs, glb, tag), depends=deps),
+        "driven_rhs": jit_cached(clone(driven_rhs, driven_glb, tag), depends=deps),
         "driven_dynamics": dyn,
         "joint_forces": forces,
         "hold_series": jit_cached(clone(hold_series, glb, tag), depends=deps),
