@@ -7,17 +7,19 @@ numba-compatible object):
 
 * ``start(y, f, t0, t1, rtol, atol, h_max, first_step, data, state, ...)``
   evaluates ``f`` at the start and chooses the first step;
-* ``chunk(state, y, f, t_eval, out, i_stop, stops, rtol, atol, h_max, max_steps,
-  y_limit, data, *workspace)`` advances until the samples ``< i_stop`` are filled,
-  the span ends, the run fails or ``max_steps`` steps (accepted + rejected) have
-  been taken, filling ``out`` from the method's dense output;
+* ``step(begin, state, y, f, t_eval, out, i_stop, stops, t0, t1, rtol, atol,
+  h_max, first_step, max_steps, y_limit, data, *workspace)``, the method's one
+  compiled entry, calls ``start`` if ``begin`` (the run's first call: one call of
+  the entry less per run), then advances until the samples ``< i_stop`` are
+  filled, the span ends, the run fails or ``max_steps`` steps (accepted +
+  rejected) have been taken, filling ``out`` from the method's dense output (a
+  chunk of the run);
 
-both inlined into the method's one compiled entry ``step(begin, state, y, f,
-t_eval, out, i_stop, stops, t0, t1, rtol, atol, h_max, first_step, max_steps,
-y_limit, data, *workspace)``, a chunk, after the start if ``begin`` (the run's first
-call: one call of the entry less per run): a run loads (or, the first time,
-compiles) one library with one copy of the model kernel, not two (start-up, issue 11
-goal 5).
+``start`` inlined into ``step``: a run loads (or, the first time, compiles) one
+library with one copy of the model kernel, not two (start-up, issue 11 goal 5).
+The chunk is the entry's own body, not a function inlined into it: numba inlines by
+copying the callee's IR, which for the chunk cost seconds of the first run's
+compile.
 
 Both keep the run in a float64 ``state`` vector whose first eight entries are
 ``[t, h_abs, i_next, seg, nfev, n_accepted, n_rejected, status]``; a chunk resumes

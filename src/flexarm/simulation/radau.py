@@ -607,7 +607,9 @@ _COMPILED_NAMES = (
     "_factor_systems", "_newton", "_newton_start", "_predict_factor", "_radau_sample",
     "_radau_start", "_radau_step",
 )  # fmt: skip
-# inlined into their callers (see compile_around; measured ~22 s -> ~16 s for the arm)
+# inlined into their callers (see compile_around; measured ~22 s -> ~16 s for the arm);
+# inlining the LU, the Newton start and the step factor too made the step compile
+# 16 -> 22.5 s (session 10: numba and LLVM grow faster than the one function)
 _INLINE = (
     "_newton", "_fd_jacobian", "_initial_step", "_rms", "_advance", "_radau_sample",
     "_radau_start",
