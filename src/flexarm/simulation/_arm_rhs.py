@@ -234,15 +234,22 @@ def driven_rhs(t, y, seg, data, out):  # pragma: no cover - compiled
 def kinetic_energies(q, qd, params):  # pragma: no cover - compiled
     """``T_k = 1/2 qd_k^T M(q_k) qd_k`` [J] for columns of ``q``, ``qd`` (N, n_t).
 
-    ``M`` from ``model_terms``, the assembler's variant the right-hand sides use:
-    a run compiles one variant of the model kernel, not also the mass-matrix-only
-    one (the first run's compile time, issue 11 goal 5; the same ``M``).
+    ``M`` from ``model_terms`` (inlined here, :func:`compiled`), the assembler's
+    variant the right-hand sides use: a run compiles one variant of the model
+    kernel, not also the mass-matrix-only one (the first run's compile time, issue
+    11 goal 5; the same ``M``).
     """
     N, n_t = q.shape
     T = np.empty(n_t)
+    qk = np.empty(N)
+    qdk = np.empty(N)
     for k in range(n_t):
-        qk = np.ascontiguousarray(q[:, k])
-        M, _h, _g = model_terms(qk, np.ascontiguousarray(qd[:, k]), params)
+        # the columns copied by loops: np.ascontiguousarray of a strided view would
+        # compile two more numba functions on a first run (0.7 s)
+        for r in range(N):
+            qk[r] = q[r, k]
+            qdk[r] = qd[r, k]
+        M, _h, _g = model_terms(qk, qdk, params)
         acc = 0.0
         for a in range(N):
             for b in range(N):
