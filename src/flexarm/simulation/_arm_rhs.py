@@ -233,15 +233,22 @@ def driven_rhs(t, y, seg, data, out):  # pragma: no cover - compiled
 def kinetic_energies(q, qd, params):  # pragma: no cover - compiled
     """``T_k = 1/2 qd_k^T M(q_k) qd_k`` [J] for columns of ``q``, ``qd`` (N, n_t).
 
-    ``M`` from ``model_terms``, the assembler's variant the right-hand sides use:
-    a run compiles one variant of the model kernel, not also the mass-matrix-only
-    one (the first run's compile time, issue 11 goal 5; the same ``M``).
+    ``M`` from ``model_terms`` (inlined here, :func:`compiled`), the assembler's
+    variant the right-hand sides use: a run compiles one variant of the model
+    kernel, not also the mass-matrix-only one (the first run's compile time, issue
+    11 goal 5; the same ``M``).
     """
     N, n_t = q.shape
     T = np.empty(n_t)
+    qk = np.empty(N)
+    qdk = np.empty(N)
     for k in range(n_t):
-        qk = np.ascontiguousarray(q[:, k])
-        M, _h, _g = model_terms(qk, np.ascontiguousarray(qd[:, k]), params)
+        # the columns copied by loops: np.ascontiguousarray of a strided view would
+        # compile two more numba functions on a first run (0.7 s)
+        for r in range(N):
+            qk[r] = q[r, k]
+            qdk[r] = qd[r, k]
+        M, _h, _g = model_terms(qk, qdk, params)
         acc = 0.0
         for a in range(N):
             for b in range(N):
@@ -316,32 +323,47 @@ def compiled(kernels: types.ModuleType = _entry) -> dict[str, Any]:
         __file__,
     )
     deps = tuple(dict.fromkeys(files))
-    numba = ensure_numba()
     glb = dict(globals())
     glb["forward_dynamics_into"] = kernels.forward_dynamics_into
-    glb["model_terms"] = kernels.model_terms
+    # the model's terms inlined (numba IR) into the energies and the held shafts'
+    # terms: a run compiles no model_terms entry of its own, only links the
+    # assembler (the first run's compile time, issue 11 goal 5; the same M, h, g)
+    glb["model_terms"] = _inlined(kernels.model_terms)
     tag = kernels.__name__.rsplit(".", 1)[-1].lstrip("_")  # "entry"
     # compiled into their callers; the torque inlined (arm_rhs is hot)
-    glb["_torque_into"] = numba.njit(nogil=True, inline="always")(
-        clone(_torque_into, glb, tag)
-    )
+    glb["_torque_into"] = _inlined(clone(_torque_into, glb, tag))
+    # the helpers inlined into the entries below: each separately compiled one
+    # that reaches the assembler would link and re-optimise it (issue 11 goal 5)
     for helper in (
         _driven_terms_into, _joint_forces_into, _driven_terms, _joint_forces,
     ):  # fmt: skip
-        glb[helper.__name__] = numba.njit(nogil=True)(clone(helper, glb, tag))
+        glb[helper.__name__] = _inlined(clone(helper, glb, tag))
     dyn = jit_cached(clone(driven_dynamics, glb, tag), depends=deps)
     glb["driven_dynamics"] = dyn
     forces = jit_cached(clone(joint_forces, glb, tag), depends=deps)
     glb["joint_forces"] = forces
+    # the kernel inlined into the free shafts' right-hand side: one library fewer
+    # that links (and re-optimises) the assembler (issue 11 goal 5); its work table
+    # lives in arm_rhs's frame (_kernels._work_table)
+    free_glb = {**glb, "forward_dynamics_into": _inlined(kernels.forward_dynamics_into)}
+    # and the driven dynamics into the driven right-hand side (the same reason)
+    driven_glb = {**glb, "driven_dynamics": _inlined(clone(driven_dynamics, glb, tag))}
     return {
-        "arm_rhs": jit_cached(clone(arm_rhs, glb, tag), depends=deps),
-        "driven_rhs": jit_cached(clone(driven_rhs, glb, tag), depends=deps),
+        "arm_rhs": jit_cached(clone(arm_rhs, free_glb, tag), depends=deps),
+        "driven_rhs": jit_cached(clone(driven_rhs, driven_glb, tag), depends=deps),
         "driven_dynamics": dyn,
         "joint_forces": forces,
         "hold_series": jit_cached(clone(hold_series, glb, tag), depends=deps),
         "kinetic_energies": jit_cached(clone(kinetic_energies, glb, tag), depends=deps),
         "depends": deps,
     }
+
+
+def _inlined(func: Any) -> Any:
+    """``func`` (a Python function or a numba entry point's) inlined at numba IR
+    level into its jitted callers, never compiled on its own."""
+    numba = ensure_numba()
+    return numba.njit(nogil=True, inline="always")(getattr(func, "py_func", func))
 
 
 @cache
