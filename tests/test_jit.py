@@ -99,3 +99,18 @@ def test_a_compile_hook_hears_each_fresh_outermost_compile_once() -> None:
         assert [name.rsplit(".", 1)[-1] for name in heard] == ["caller"]
     finally:
         _jit._COMPILE_HOOKS.remove(heard.append)
+    # a hook added after others were taken away is still heard once, not once per
+    # listener (one listener for the process)
+    again: list[str] = []
+    _jit.on_compile(again.append)
+    try:
+
+        @numba.njit(cache=False)
+        def later(x):
+            return x - 1.0
+
+        assert later(1.0) == 0.0
+        assert [name.rsplit(".", 1)[-1] for name in again] == ["later"]
+        assert len(heard) == 1  # taken away: not heard again
+    finally:
+        _jit._COMPILE_HOOKS.remove(again.append)

@@ -264,6 +264,7 @@ def on_numba(install: Callable[[], None]) -> None:
 
 
 _COMPILE_HOOKS: list[Callable[[str], None]] = []
+_LISTENING: list[bool] = []  # [True] once the listener is asked for (once a process)
 
 
 def on_compile(hook: Callable[[str], None]) -> None:
@@ -275,7 +276,8 @@ def on_compile(hook: Callable[[str], None]) -> None:
     the process."""
     with _LOCK:
         _COMPILE_HOOKS.append(hook)
-        if len(_COMPILE_HOOKS) == 1:
+        if not _LISTENING:
+            _LISTENING.append(True)
             on_numba(_listen_to_compiles)
 
 
